@@ -1,0 +1,2 @@
+# Examples and the command-line renderer.
+include("${CMAKE_CURRENT_SOURCE_DIR}/Examples.cmake" OPTIONAL)

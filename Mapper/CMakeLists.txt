@@ -1,0 +1,35 @@
+# The VTK module AttributedVolume::AttributedVolume: the VTK-facing classes of Mapper/ and
+# Filters/. The ray caster itself is the plain C++ target avolcore (Mapper/Core).
+set(classes
+  vtkAttributedObjectTable
+  vtkAttributedVolumeMapper
+  ../Filters/vtkAnalyticPhantomSource)
+
+set(private_classes
+  vtkAttributedVolumeDisplay)
+
+# BRING-UP: only the classes already written (removed once all exist).
+set(_all ${classes})
+set(classes)
+foreach (c IN LISTS _all)
+  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${c}.cxx")
+    list(APPEND classes ${c})
+  endif ()
+endforeach ()
+set(_all ${private_classes})
+set(private_classes)
+foreach (c IN LISTS _all)
+  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${c}.cxx")
+    list(APPEND private_classes ${c})
+  endif ()
+endforeach ()
+
+vtk_module_add_module(AttributedVolume::AttributedVolume
+  CLASSES ${classes}
+  PRIVATE_CLASSES ${private_classes})
+
+vtk_module_include(AttributedVolume::AttributedVolume
+  PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Core" "${CMAKE_CURRENT_SOURCE_DIR}/../Filters")
+# BUILD_INTERFACE: the static core is linked into the shared module and is not installed.
+vtk_module_link(AttributedVolume::AttributedVolume PRIVATE $<BUILD_INTERFACE:avolcore>)
+vtk_module_compile_options(AttributedVolume::AttributedVolume PRIVATE -Wall -Wextra)

@@ -1,0 +1,18 @@
+# avolcore: the ray caster of AttributedVolume in plain C++17 + GLM. No VTK type appears here;
+# Testing/Core unit-tests it without VTK.
+set(sources avolMacroCells.cxx avolRayCaster.cxx avolPhantom.cxx)
+# BRING-UP: only the sources already written.
+set(_all ${sources})
+set(sources)
+foreach (f IN LISTS _all)
+  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${f}")
+    list(APPEND sources ${f})
+  endif ()
+endforeach ()
+add_library(avolcore STATIC ${sources} avolCore.h)
+set_target_properties(avolcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(avolcore PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>")
+target_link_libraries(avolcore PUBLIC glm::glm)
+find_package(Threads REQUIRED)
+target_link_libraries(avolcore PUBLIC Threads::Threads)
+target_compile_options(avolcore PRIVATE -Wall -Wextra)

@@ -1,0 +1,206 @@
+// avolFrame.h: everything the ray caster needs to render one frame, as plain structs.
+//
+// The VTK layer fills a Frame from the pipeline (arrays, matrices, camera, lights, object table)
+// and calls avol::RenderTiles. Nothing here owns the input: volumes are views of the caller's
+// memory, read in place.
+//
+// @code
+//   avol::Frame frame;
+//   frame.Gray[0] = avol::MakeView(ptr, dims, VolumeType::UInt8);   // classification volume 0
+//   frame.Labels = avol::MakeLabelView(labels, dims, LabelType::UInt16);
+//   frame.Objects = {...};                 // one per label of the table
+//   frame.Camera = ...; frame.Lights = ...; frame.Settings = ...;
+//   avol::Prepared prepared = avol::Prepare(frame, cache);     // validates, builds lookup tables
+//   avol::RenderTiles(prepared, tiles, buffers, stats);        // any tiles, any order, any thread
+// @endcode
+#ifndef avolFrame_h
+#define avolFrame_h
+
+#include "avolCore.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace avol
+{
+
+/// Scalar types read in place by the specialized kernels. Other VTK types are converted by the
+/// VTK layer once per data change (see vtkAttributedVolumeMapper).
+enum class ScalarType
+{
+  UInt8,
+  Int16,
+  UInt16,
+  Float32
+};
+
+enum class LabelType
+{
+  UInt8,
+  UInt16,
+  Int16,
+  Int32
+};
+
+/// A view of one component of a 3D array: element (i,j,k) is Data[i*Inc[0] + j*Inc[1] + k*Inc[2]]
+/// in units of the element type. No copy.
+struct VolumeView
+{
+  const void* Data = nullptr;
+  int Dims[3] = { 0, 0, 0 };
+  index_t Inc[3] = { 0, 0, 0 };
+  ScalarType Type = ScalarType::Float32;
+  /// Scalar range of the data (finite values only); the tolerance of surface location is
+  /// relative to its width.
+  double Range[2] = { 0, 1 };
+};
+
+struct LabelView
+{
+  const void* Data = nullptr;
+  int Dims[3] = { 0, 0, 0 };
+  index_t Inc[3] = { 0, 0, 0 };
+  LabelType Type = LabelType::UInt8;
+  /// Smallest and largest label value present (the lookup table spans this range).
+  std::int64_t Range[2] = { 0, 0 };
+};
+
+/// One object of the table: the voxels carrying Label, classified by an intensity range on
+/// classification volume Volume, or (Manual) by the interpolated binary label indicator.
+struct ObjectDesc
+{
+  std::int64_t Label = 0;
+  double Lower = 0, Upper = 0;
+  int Volume = 0;
+  bool Manual = false;
+  bool Visible = true;
+  float Color[3] = { 1, 1, 1 };
+  float Opacity = 1;
+  float Ambient = 0.1f, Diffuse = 0.9f, Specular = 0.2f, SpecularPower = 10.f;
+};
+
+struct LightDesc
+{
+  /// Directional lights: Direction is the unit vector from the surface toward the light.
+  /// Positional lights: Position is the light's world position.
+  bool Positional = false;
+  dvec3 Position{ 0, 0, 1 };
+  dvec3 Direction{ 0, 0, 1 };
+  vec3 Color{ 1, 1, 1 }; // diffuse colour × intensity
+  vec3 SpecularColor{ 1, 1, 1 };
+};
+
+enum class RenderMode
+{
+  /// The paper's method: floating-point rays, interpolation, reclassification (§2.1-2.3).
+  Reclassify,
+  /// Classical discrete scan-conversion: voxel DDA, nearest label, surface on the voxel face.
+  VoxelDDA,
+  /// Straightforward point sampling: nearest voxel's label and gray value at each sample.
+  PointNearest
+};
+
+enum class Reconstruction
+{
+  Trilinear,
+  CubicBSpline
+};
+
+enum class SurfaceLocator
+{
+  None,      ///< the first sample inside (the classical look)
+  Linear,    ///< the paper's s = (t - g_{i-1}) / (g_i - g_{i-1})
+  Bisection, ///< bisect until |g - t| < eps (bounded)
+  Illinois   ///< bracketed regula falsi with the Illinois modification (bounded)
+};
+
+enum class GradientMethod
+{
+  /// Gradient of the interpolant itself (trilinear: piecewise; B-spline: smooth).
+  Analytic,
+  /// Central differences at the 8 corners, interpolated with the same weights.
+  CentralDifferences,
+  /// Gradient of the cubic B-spline of the data, whatever the reconstruction of the values:
+  /// smooth (C2) normals from a 4x4x4 neighbourhood.
+  BSpline
+};
+
+struct RenderSettings
+{
+  RenderMode Mode = RenderMode::Reclassify;
+  Reconstruction Kernel = Reconstruction::Trilinear;
+  SurfaceLocator Locator = SurfaceLocator::Bisection;
+  GradientMethod Gradient = GradientMethod::BSpline;
+  /// Stop when |g - t| < Tolerance * (width of the classification volume's range).
+  double Tolerance = 1e-3;
+  int MaxRefinementSteps = 30;
+  /// World distance between samples along a ray.
+  double SampleDistance = 0.5;
+  /// Use the run-time-flag reference kernel instead of the specialized one.
+  bool ReferenceKernel = false;
+  /// Skip empty macro-cells (off: every sample is evaluated; for tests).
+  bool EmptySpaceSkipping = true;
+  float AmbientLight = 1.f; // scales every object's ambient term
+};
+
+struct CameraDesc
+{
+  /// Normalized device coordinates (x, y, z in [-1,1], OpenGL convention) to world.
+  dmat4 NdcToWorld{ 1.0 };
+  /// World to NDC, for the depth of hits: window depth = (z_ndc + 1) / 2.
+  dmat4 WorldToNdc{ 1.0 };
+  bool Parallel = false;
+  dvec3 Position{ 0, 0, 1 };
+};
+
+struct Frame
+{
+  static constexpr int MaxVolumes = 4;
+  std::array<VolumeView, MaxVolumes> Gray{};
+  int NumberOfVolumes = 1;
+  LabelView Labels;
+  /// index space -> world (vtkVolume matrix × image index-to-physical matrix) and its inverse.
+  dmat4 IndexToWorld{ 1.0 };
+  dmat4 WorldToIndex{ 1.0 };
+  std::vector<ObjectDesc> Objects;
+  std::vector<LightDesc> Lights;
+  CameraDesc Camera;
+  RenderSettings Settings;
+  /// Image size in pixels; pixel (i, j) is the ray through the NDC point of its centre.
+  int Width = 0, Height = 0;
+  /// Optional window depth per pixel (Width*Height, bottom row first): rays end there.
+  const float* DepthLimit = nullptr;
+  float Background[4] = { 0, 0, 0, 0 };
+};
+
+/// Output buffers, each optional (nullptr: not written). Width*Height pixels, bottom row first.
+struct Buffers
+{
+  unsigned char* Color = nullptr; // RGBA, straight alpha
+  double* Position = nullptr;     // world xyz of the visible surface (NaN-free: 0 where none)
+  float* Normal = nullptr;        // world unit normal toward the viewer (0 where none)
+  std::int32_t* Label = nullptr;  // label value of the hit object; 0 where none
+  float* Depth = nullptr;         // window depth in [0,1]; 1 where none
+};
+
+/// Per-frame counters, summed over tiles in tile order (deterministic).
+struct Statistics
+{
+  std::uint64_t Rays = 0;
+  std::uint64_t Samples = 0;
+  std::uint64_t Interpolations = 0;   // gray-value interpolations (all volumes)
+  std::uint64_t Reclassifications = 0; // samples whose neighbourhood held a table label
+  std::uint64_t AmbiguousSamples = 0;  // counter >= 2
+  std::uint64_t AttributeInterpolations = 0;
+  std::uint64_t RefinementSteps = 0;
+  std::uint64_t Hits = 0;
+  std::uint64_t SkippedCells = 0;
+  std::uint64_t UnbracketedRoots = 0; // refinement fell back to the sample (no sign change)
+  std::uint64_t ZeroGradients = 0;    // fallback normals
+  void Add(const Statistics& o);
+};
+
+} // namespace avol
+
+#endif

@@ -1,0 +1,173 @@
+#include "avolMacroCells.h"
+
+#include "avolDispatch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace avol
+{
+
+namespace
+{
+// Voxels a sample of cell c (along one axis) can touch: [c*S - 1, c*S + S + 1], clipped.
+void VoxelSpan(int c, int dim, int& lo, int& hi)
+{
+  lo = std::max(c * MacroCells::Size - 1, 0);
+  hi = std::min(c * MacroCells::Size + MacroCells::Size + 1, dim - 1);
+}
+
+template <class L>
+void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_t>& sig)
+{
+  const L* data = static_cast<const L*>(v.Data);
+  for (int cz = 0; cz < cdims[2]; ++cz)
+  {
+    int z0, z1;
+    VoxelSpan(cz, v.Dims[2], z0, z1);
+    for (int cy = 0; cy < cdims[1]; ++cy)
+    {
+      int y0, y1;
+      VoxelSpan(cy, v.Dims[1], y0, y1);
+      for (int cx = 0; cx < cdims[0]; ++cx)
+      {
+        int x0, x1;
+        VoxelSpan(cx, v.Dims[0], x0, x1);
+        std::uint64_t bits = 0;
+        // Runs of equal labels are the rule: hash only when the label changes.
+        std::int64_t last = std::numeric_limits<std::int64_t>::min();
+        for (int z = z0; z <= z1; ++z)
+        {
+          for (int y = y0; y <= y1; ++y)
+          {
+            const L* row = data + z * v.Inc[2] + y * v.Inc[1];
+            for (int x = x0; x <= x1; ++x)
+            {
+              const std::int64_t l = row[x * v.Inc[0]];
+              if (l != last)
+              {
+                bits |= std::uint64_t(1) << LabelBit(l);
+                last = l;
+              }
+            }
+          }
+        }
+        sig[(std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx] = bits;
+      }
+    }
+  }
+}
+
+template <class T>
+void ScanRange(const VolumeView& v, const int cdims[3], float* mn, float* mx)
+{
+  const T* data = static_cast<const T*>(v.Data);
+  for (int cz = 0; cz < cdims[2]; ++cz)
+  {
+    int z0, z1;
+    VoxelSpan(cz, v.Dims[2], z0, z1);
+    for (int cy = 0; cy < cdims[1]; ++cy)
+    {
+      int y0, y1;
+      VoxelSpan(cy, v.Dims[1], y0, y1);
+      for (int cx = 0; cx < cdims[0]; ++cx)
+      {
+        int x0, x1;
+        VoxelSpan(cx, v.Dims[0], x0, x1);
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (int z = z0; z <= z1; ++z)
+        {
+          for (int y = y0; y <= y1; ++y)
+          {
+            const T* row = data + z * v.Inc[2] + y * v.Inc[1];
+            for (int x = x0; x <= x1; ++x)
+            {
+              const float g = float(row[x * v.Inc[0]]);
+              // NaN fails both comparisons and is ignored; +-Inf widen the range (an
+              // interpolation touching them is not finite, and classifies as nothing).
+              lo = g < lo ? g : lo;
+              hi = g > hi ? g : hi;
+            }
+          }
+        }
+        const std::size_t c = (std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx;
+        mn[c] = lo;
+        mx[c] = hi;
+      }
+    }
+  }
+}
+} // namespace
+
+void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    // Cells are indexed by the base voxel of the interpolation cell, which is <= dims-2.
+    const int cells = std::max(labels.Dims[a] - 1, 1);
+    this->Dims[a] = (cells + Size - 1) / Size;
+  }
+  const std::size_t n = std::size_t(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  this->NumberOfVolumes = numberOfVolumes;
+  this->Signature.assign(n, 0);
+  this->Min.assign(n * numberOfVolumes, 0.f);
+  this->Max.assign(n * numberOfVolumes, 0.f);
+  this->ActiveFlags.assign(n, 1);
+  DispatchLabel(labels.Type, [&](auto tag) { ScanLabels<decltype(tag)>(labels, this->Dims, this->Signature); });
+  for (int v = 0; v < numberOfVolumes; ++v)
+  {
+    DispatchScalar(gray[v].Type, [&](auto tag) {
+      ScanRange<decltype(tag)>(gray[v], this->Dims, this->Min.data() + v * n, this->Max.data() + v * n);
+    });
+  }
+}
+
+void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
+{
+  // Objects by signature bit, visible ones only: hidden objects never make a cell active.
+  std::vector<const ObjectDesc*> byBit[64];
+  for (std::size_t o = 1; o < objects.size(); ++o)
+  {
+    if (objects[o].Visible && objects[o].Opacity > 0)
+    {
+      byBit[LabelBit(objects[o].Label)].push_back(&objects[o]);
+    }
+  }
+  const std::size_t n = this->Signature.size();
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    bool active = false;
+    for (std::uint64_t bits = this->Signature[c]; bits && !active; bits &= bits - 1)
+    {
+      for (const ObjectDesc* o : byBit[__builtin_ctzll(bits)])
+      {
+        if (o->Manual)
+        {
+          active = true;
+          break;
+        }
+        // The kernel compares float values with float bounds; interpolation in float may
+        // overshoot the corner range by a few ulps, so the range is widened by that much.
+        float lo = this->Min[o->Volume * n + c], hi = this->Max[o->Volume * n + c];
+        const float slack = 1e-5f * std::max(std::fabs(lo), std::fabs(hi));
+        lo -= slack;
+        hi += slack;
+        if (!(hi < float(o->Lower) || lo > float(o->Upper)))
+        {
+          active = true;
+          break;
+        }
+      }
+    }
+    this->ActiveFlags[c] = active;
+  }
+}
+
+std::size_t MacroCells::MemorySize() const
+{
+  return this->Signature.size() * sizeof(std::uint64_t) + this->ActiveFlags.size() +
+    (this->Min.size() + this->Max.size()) * sizeof(float);
+}
+
+} // namespace avol

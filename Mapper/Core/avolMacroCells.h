@@ -1,0 +1,58 @@
+// avolMacroCells.h: empty-space skipping for labelled volumes.
+//
+// The volume is cut into cells of Size^3 interpolation cells. For every cell we record, over
+// the voxels any sample inside it can touch (the cell's voxels plus a margin of one voxel below
+// and two above, enough for the 2x2x2 and the 4x4x4 B-spline neighbourhoods):
+//  - which labels occur (a 64-bit signature: bit = hash(label) mod 64), and
+//  - the range [min, max] of each classification volume (NaN ignored).
+// These depend only on the data and are rebuilt when it changes. Which cells are *active*
+// depends on the object table: a cell is active when one of its labels belongs to a visible
+// object that can be classified there (manual objects always; threshold objects when their
+// range meets the cell's gray range, which bounds every interpolated value because trilinear
+// and B-spline weights are convex). A ray may leap over inactive cells: no visible object can
+// be found in them.
+#ifndef avolMacroCells_h
+#define avolMacroCells_h
+
+#include "avolFrame.h"
+
+#include <vector>
+
+namespace avol
+{
+
+inline unsigned LabelBit(std::int64_t label)
+{
+  return unsigned((std::uint64_t(label) * 0x9E3779B97F4A7C15ull) >> 58);
+}
+
+class MacroCells
+{
+public:
+  static constexpr int Size = 8;
+
+  /// Scans the data (labels and each classification volume).
+  void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes);
+  /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder).
+  void Activate(const std::vector<ObjectDesc>& objects);
+
+  const int* CellDims() const { return this->Dims; }
+  bool Active(const int cell[3]) const
+  {
+    return this->ActiveFlags[(cell[2] * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]] != 0;
+  }
+  bool Empty() const { return this->Signature.empty(); }
+  std::size_t NumberOfCells() const { return this->Signature.size(); }
+  std::size_t MemorySize() const;
+
+private:
+  int Dims[3] = { 0, 0, 0 };
+  int NumberOfVolumes = 0;
+  std::vector<std::uint64_t> Signature;
+  std::vector<float> Min, Max; // [volume][cell]
+  std::vector<unsigned char> ActiveFlags;
+};
+
+} // namespace avol
+
+#endif

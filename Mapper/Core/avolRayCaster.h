@@ -1,0 +1,89 @@
+// avolRayCaster.h: the CPU ray caster of attributed (labelled) volumes.
+//
+// One RayCaster per mapper. Prepare() takes a Frame, validates it, and rebuilds only what the
+// change needs: the label lookup table and the active macro-cells when the object table
+// changed, the macro-cell statistics when the data changed (the caller says so with
+// InvalidateData). It then selects, once per frame, the kernel specialized for the frame's
+// scalar types and features. RenderTile() may then be called for any tiles, in any order, from
+// any number of threads: it reads only the prepared state, so the image does not depend on
+// the tiling or the thread count.
+#ifndef avolRayCaster_h
+#define avolRayCaster_h
+
+#include "avolFrame.h"
+#include "avolMacroCells.h"
+
+#include <memory>
+#include <string>
+
+namespace avol
+{
+
+struct Tile
+{
+  int X0, Y0, X1, Y1; ///< pixels [X0, X1) x [Y0, Y1)
+};
+
+class RayCaster
+{
+public:
+  RayCaster();
+  ~RayCaster();
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  /// The data (any array of the frame) changed: macro-cell statistics are rebuilt.
+  void InvalidateData() { this->DataValid = false; }
+  /// Validates the frame and prepares rendering. Returns an empty string, or a message saying
+  /// what is wrong with the frame (nothing may be rendered then).
+  std::string Prepare(const Frame& frame);
+  /// Renders pixels of the prepared frame. Thread-safe for disjoint tiles.
+  void RenderTile(const Tile& tile, const Buffers& out, Statistics& stats) const;
+
+  const Frame& GetFrame() const { return this->F; }
+  /// Name of the kernel Prepare selected (for statistics and tests).
+  const char* GetKernelName() const { return this->KernelName; }
+  std::size_t GetCacheMemorySize() const;
+  /// How often the macro-cell statistics (data) and the lookup table / active cells (table)
+  /// were rebuilt: MTime-driven caching is tested with these.
+  int GetDataBuilds() const { return this->DataBuilds; }
+  int GetTableBuilds() const { return this->TableBuilds; }
+
+  /// What the kernels read; public for the kernels, not part of the API.
+  struct Object
+  {
+    float Lower, Upper;
+    int Volume;
+    bool Manual, Drawn; // Drawn: visible with opacity > 0
+    float Opacity;
+    vec3 Color;
+    float Ambient, Diffuse, Specular, SpecularPower;
+    std::int64_t Label;
+  };
+  struct State;
+  using TileKernel = void (*)(const RayCaster&, const Tile&, const Buffers&, Statistics&);
+
+  Frame F;
+  std::vector<Object> Objects;       // [0] = unclassified
+  std::vector<std::uint16_t> Lut;    // label - Frame.Labels.Range[0] -> object index
+  MacroCells Cells;
+  dmat3 NormalMatrix{ 1.0 };         // index-space gradient -> world normal
+  float Tolerance[Frame::MaxVolumes] = {};
+  double DomainLo[3] = {}, DomainHi[3] = {};
+  bool HasManual = false;
+  bool MultiVolume = false;
+
+private:
+  bool DataValid = false;
+  int DataBuilds = 0, TableBuilds = 0;
+  // The table the lookup table and active cells were made for (only the fields they use).
+  std::vector<ObjectDesc> ActivatedFor;
+  std::int64_t LutRange[2] = { 1, 0 };
+  TileKernel Kernel = nullptr;
+  const char* KernelName = "";
+  void SelectKernel();
+};
+
+} // namespace avol
+
+#endif

@@ -1,0 +1,346 @@
+#include "vtkAttributedObjectTable.h"
+
+#include "vtkObjectFactory.h"
+#include "vtkTimeStamp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+vtkStandardNewMacro(vtkAttributedObjectTable);
+
+struct vtkAttributedObjectTable::Internals
+{
+  std::vector<Entry> Entries;
+  std::unordered_map<vtkIdType, int> Index;
+  vtkTimeStamp ClassificationTime;
+
+  void Reindex()
+  {
+    this->Index.clear();
+    for (std::size_t i = 0; i < this->Entries.size(); ++i)
+    {
+      this->Index[this->Entries[i].Label] = int(i);
+    }
+  }
+};
+
+vtkAttributedObjectTable::vtkAttributedObjectTable()
+  : Impl(new Internals)
+{
+  this->Impl->ClassificationTime.Modified();
+}
+
+vtkAttributedObjectTable::~vtkAttributedObjectTable() = default;
+
+void vtkAttributedObjectTable::ClassificationModified()
+{
+  this->Modified();
+  this->Impl->ClassificationTime.Modified();
+}
+
+vtkMTimeType vtkAttributedObjectTable::GetClassificationMTime() const
+{
+  return this->Impl->ClassificationTime.GetMTime();
+}
+
+int vtkAttributedObjectTable::SetObject(
+  vtkIdType label, const char* name, double lower, double upper, double r, double g, double b)
+{
+  if (!(lower <= upper))
+  {
+    vtkErrorMacro("Object " << label << " (" << (name ? name : "") << "): lower bound " << lower
+                            << " is not <= upper bound " << upper << "; object not set.");
+    return -1;
+  }
+  int i = this->FindObject(label);
+  if (i < 0)
+  {
+    i = int(this->Impl->Entries.size());
+    this->Impl->Entries.emplace_back();
+    this->Impl->Index[label] = i;
+  }
+  Entry& e = this->Impl->Entries[i];
+  e = Entry();
+  e.Label = label;
+  e.Name = name ? name : "";
+  e.Lower = lower;
+  e.Upper = upper;
+  e.Color[0] = r;
+  e.Color[1] = g;
+  e.Color[2] = b;
+  this->ClassificationModified();
+  return i;
+}
+
+int vtkAttributedObjectTable::SetManualObject(
+  vtkIdType label, const char* name, double r, double g, double b)
+{
+  const int i = this->SetObject(label, name, 0, 0, r, g, b);
+  this->Impl->Entries[i].Manual = true;
+  return i;
+}
+
+void vtkAttributedObjectTable::RemoveObject(vtkIdType label)
+{
+  const int i = this->FindObject(label);
+  if (i >= 0)
+  {
+    this->Impl->Entries.erase(this->Impl->Entries.begin() + i);
+    this->Impl->Reindex();
+    this->ClassificationModified();
+  }
+}
+
+void vtkAttributedObjectTable::RemoveAllObjects()
+{
+  if (!this->Impl->Entries.empty())
+  {
+    this->Impl->Entries.clear();
+    this->Impl->Index.clear();
+    this->ClassificationModified();
+  }
+}
+
+int vtkAttributedObjectTable::GetNumberOfObjects() const
+{
+  return int(this->Impl->Entries.size());
+}
+
+vtkIdType vtkAttributedObjectTable::GetLabel(int i) const
+{
+  return i >= 0 && i < this->GetNumberOfObjects() ? this->Impl->Entries[i].Label : -1;
+}
+
+int vtkAttributedObjectTable::FindObject(vtkIdType label) const
+{
+  const auto it = this->Impl->Index.find(label);
+  return it == this->Impl->Index.end() ? -1 : it->second;
+}
+
+const vtkAttributedObjectTable::Entry* vtkAttributedObjectTable::GetEntry(int i) const
+{
+  return i >= 0 && i < this->GetNumberOfObjects() ? &this->Impl->Entries[i] : nullptr;
+}
+
+vtkAttributedObjectTable::Entry* vtkAttributedObjectTable::Find(vtkIdType label, const char* what)
+{
+  const int i = this->FindObject(label);
+  if (i < 0)
+  {
+    vtkErrorMacro("Cannot set the " << what << " of label " << label
+                                    << ": the label is not in the table (add it with SetObject).");
+    return nullptr;
+  }
+  return &this->Impl->Entries[i];
+}
+
+const vtkAttributedObjectTable::Entry* vtkAttributedObjectTable::Find(vtkIdType label) const
+{
+  const int i = this->FindObject(label);
+  return i < 0 ? nullptr : &this->Impl->Entries[i];
+}
+
+void vtkAttributedObjectTable::SetName(vtkIdType label, const char* name)
+{
+  if (Entry* e = this->Find(label, "name"))
+  {
+    e->Name = name ? name : "";
+    this->Modified();
+  }
+}
+
+const char* vtkAttributedObjectTable::GetName(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->Name.c_str() : nullptr;
+}
+
+void vtkAttributedObjectTable::SetRange(vtkIdType label, double lower, double upper)
+{
+  if (!(lower <= upper))
+  {
+    vtkErrorMacro("Range of label " << label << ": lower bound " << lower
+                                    << " is not <= upper bound " << upper << "; range unchanged.");
+    return;
+  }
+  Entry* e = this->Find(label, "range");
+  if (e && (e->Lower != lower || e->Upper != upper))
+  {
+    e->Lower = lower;
+    e->Upper = upper;
+    this->ClassificationModified();
+  }
+}
+
+void vtkAttributedObjectTable::GetRange(vtkIdType label, double range[2]) const
+{
+  const Entry* e = this->Find(label);
+  range[0] = e ? e->Lower : 0;
+  range[1] = e ? e->Upper : 0;
+}
+
+void vtkAttributedObjectTable::SetColor(vtkIdType label, double r, double g, double b)
+{
+  if (Entry* e = this->Find(label, "colour"))
+  {
+    e->Color[0] = r;
+    e->Color[1] = g;
+    e->Color[2] = b;
+    this->Modified();
+  }
+}
+
+void vtkAttributedObjectTable::GetColor(vtkIdType label, double rgb[3]) const
+{
+  const Entry* e = this->Find(label);
+  for (int k = 0; k < 3; ++k)
+  {
+    rgb[k] = e ? e->Color[k] : 1;
+  }
+}
+
+void vtkAttributedObjectTable::SetOpacity(vtkIdType label, double opacity)
+{
+  if (!(opacity >= 0 && opacity <= 1))
+  {
+    vtkErrorMacro("Opacity of label " << label << " must be in [0, 1], not " << opacity << ".");
+    return;
+  }
+  if (Entry* e = this->Find(label, "opacity"))
+  {
+    // Zero opacity hides the object: that changes which macro-cells are empty.
+    const bool hiddenChanged = (e->Opacity > 0) != (opacity > 0);
+    e->Opacity = opacity;
+    hiddenChanged ? this->ClassificationModified() : this->Modified();
+  }
+}
+
+double vtkAttributedObjectTable::GetOpacity(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->Opacity : 1;
+}
+
+void vtkAttributedObjectTable::SetVisibility(vtkIdType label, bool visible)
+{
+  Entry* e = this->Find(label, "visibility");
+  if (e && e->Visible != visible)
+  {
+    e->Visible = visible;
+    this->ClassificationModified();
+  }
+}
+
+bool vtkAttributedObjectTable::GetVisibility(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->Visible : false;
+}
+
+void vtkAttributedObjectTable::SetAllVisible(bool visible)
+{
+  bool changed = false;
+  for (Entry& e : this->Impl->Entries)
+  {
+    changed |= e.Visible != visible;
+    e.Visible = visible;
+  }
+  if (changed)
+  {
+    this->ClassificationModified();
+  }
+}
+
+void vtkAttributedObjectTable::SetManual(vtkIdType label, bool manual)
+{
+  Entry* e = this->Find(label, "manual flag");
+  if (e && e->Manual != manual)
+  {
+    e->Manual = manual;
+    this->ClassificationModified();
+  }
+}
+
+bool vtkAttributedObjectTable::GetManual(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->Manual : false;
+}
+
+void vtkAttributedObjectTable::SetClassificationVolume(vtkIdType label, int volume)
+{
+  if (volume < 0)
+  {
+    vtkErrorMacro("Classification volume of label " << label << " must be >= 0, not " << volume);
+    return;
+  }
+  Entry* e = this->Find(label, "classification volume");
+  if (e && e->Volume != volume)
+  {
+    e->Volume = volume;
+    this->ClassificationModified();
+  }
+}
+
+int vtkAttributedObjectTable::GetClassificationVolume(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->Volume : 0;
+}
+
+void vtkAttributedObjectTable::SetMaterial(
+  vtkIdType label, double ambient, double diffuse, double specular, double specularPower)
+{
+  if (Entry* e = this->Find(label, "material"))
+  {
+    e->Ambient = ambient;
+    e->Diffuse = diffuse;
+    e->Specular = specular;
+    e->SpecularPower = specularPower;
+    this->Modified();
+  }
+}
+
+void vtkAttributedObjectTable::GetMaterial(vtkIdType label, double material[4]) const
+{
+  const Entry* e = this->Find(label);
+  const Entry d;
+  const Entry& x = e ? *e : d;
+  material[0] = x.Ambient;
+  material[1] = x.Diffuse;
+  material[2] = x.Specular;
+  material[3] = x.SpecularPower;
+}
+
+void vtkAttributedObjectTable::DeepCopy(vtkAttributedObjectTable* other)
+{
+  if (other && other != this)
+  {
+    this->Impl->Entries = other->Impl->Entries;
+    this->Impl->Reindex();
+    this->ClassificationModified();
+  }
+}
+
+void vtkAttributedObjectTable::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "NumberOfObjects: " << this->GetNumberOfObjects() << "\n";
+  for (const Entry& e : this->Impl->Entries)
+  {
+    os << indent.GetNextIndent() << e.Label << " \"" << e.Name << "\" ";
+    if (e.Manual)
+    {
+      os << "manual";
+    }
+    else
+    {
+      os << "[" << e.Lower << ", " << e.Upper << "] on volume " << e.Volume;
+    }
+    os << " colour (" << e.Color[0] << ", " << e.Color[1] << ", " << e.Color[2] << ") opacity "
+       << e.Opacity << (e.Visible ? "" : " hidden") << "\n";
+  }
+}

@@ -1,0 +1,843 @@
+#include "vtkAttributedVolumeMapper.h"
+
+#include "vtkAttributedObjectTable.h"
+#include "vtkAttributedVolumeDisplay.h"
+
+#include "vtkCamera.h"
+#include "vtkCommand.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkIntArray.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
+#include "vtkMath.h"
+#include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPThreadLocal.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+#include "vtkTimerLog.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
+
+#include "avolRayCaster.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+vtkStandardNewMacro(vtkAttributedVolumeMapper);
+vtkCxxSetObjectMacro(vtkAttributedVolumeMapper, ObjectTable, vtkAttributedObjectTable);
+
+namespace
+{
+avol::dmat4 ToGlm(vtkMatrix4x4* m)
+{
+  avol::dmat4 g;
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      g[c][r] = m->GetElement(r, c);
+    }
+  }
+  return g;
+}
+
+/// An array as the core reads it: in place when its type and layout allow, else converted
+/// (once per change of the source array).
+struct ArrayView
+{
+  vtkDataArray* Source = nullptr;
+  vtkMTimeType SourceTime = 0;
+  vtkSmartPointer<vtkDataArray> Converted;
+  vtkDataArray* Read = nullptr; // what the view points into: Source or Converted
+  int Component = 0;
+
+  bool Update(vtkDataArray* source)
+  {
+    if (source == this->Source && source->GetMTime() == this->SourceTime && this->Read)
+    {
+      return false;
+    }
+    this->Source = source;
+    this->SourceTime = source->GetMTime();
+    this->Converted = nullptr;
+    this->Read = source;
+    return true;
+  }
+
+  void ConvertTo(int vtkType)
+  {
+    this->Converted.TakeReference(vtkDataArray::CreateDataArray(vtkType));
+    const vtkIdType n = this->Source->GetNumberOfTuples();
+    this->Converted->SetNumberOfTuples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      this->Converted->SetTuple1(i, this->Source->GetComponent(i, this->Component));
+    }
+    this->Read = this->Converted;
+  }
+};
+
+bool InPlaceGray(int type, avol::ScalarType& out)
+{
+  switch (type)
+  {
+    case VTK_UNSIGNED_CHAR:
+      out = avol::ScalarType::UInt8;
+      return true;
+    case VTK_SHORT:
+      out = avol::ScalarType::Int16;
+      return true;
+    case VTK_UNSIGNED_SHORT:
+      out = avol::ScalarType::UInt16;
+      return true;
+    case VTK_FLOAT:
+      out = avol::ScalarType::Float32;
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool InPlaceLabel(int type, avol::LabelType& out)
+{
+  switch (type)
+  {
+    case VTK_UNSIGNED_CHAR:
+      out = avol::LabelType::UInt8;
+      return true;
+    case VTK_UNSIGNED_SHORT:
+      out = avol::LabelType::UInt16;
+      return true;
+    case VTK_SHORT:
+      out = avol::LabelType::Int16;
+      return true;
+    case VTK_INT:
+      out = avol::LabelType::Int32;
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool IsIntegerType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+void SetView(const ArrayView& a, const int dims[3], const void*& data, int outDims[3], avol::index_t inc[3])
+{
+  const int nc = a.Read == a.Source ? a.Source->GetNumberOfComponents() : 1;
+  const int comp = a.Read == a.Source ? a.Component : 0;
+  data = static_cast<const char*>(a.Read->GetVoidPointer(0)) + comp * a.Read->GetDataTypeSize();
+  for (int k = 0; k < 3; ++k)
+  {
+    outDims[k] = dims[k];
+  }
+  inc[0] = nc;
+  inc[1] = avol::index_t(nc) * dims[0];
+  inc[2] = avol::index_t(nc) * dims[0] * dims[1];
+}
+} // namespace
+
+struct vtkAttributedVolumeMapper::Internals
+{
+  avol::RayCaster Caster;
+  vtkNew<vtkAttributedVolumeDisplay> Display;
+  ArrayView Gray, Labels;
+  avol::Statistics Stats;
+  std::vector<unsigned char> Color;
+  std::vector<float> Depth, DepthLimit, WindowDepth;
+};
+
+vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
+  : Impl(new Internals)
+{
+  this->SetNumberOfInputPorts(2);
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+  this->SetLabelArrayName("Labels");
+}
+
+vtkAttributedVolumeMapper::~vtkAttributedVolumeMapper()
+{
+  this->SetObjectTable(nullptr);
+  this->SetLabelArrayName(nullptr);
+  this->SetGrayArrayName(nullptr);
+}
+
+int vtkAttributedVolumeMapper::FillInputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  if (port == 1)
+  {
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  return 1;
+}
+
+void vtkAttributedVolumeMapper::SetLabelMapConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+void vtkAttributedVolumeMapper::SetLabelMapData(vtkImageData* labels)
+{
+  this->SetInputDataInternal(1, labels);
+}
+
+vtkMTimeType vtkAttributedVolumeMapper::GetMTime()
+{
+  vtkMTimeType t = this->Superclass::GetMTime();
+  if (this->ObjectTable)
+  {
+    t = std::max(t, this->ObjectTable->GetMTime());
+  }
+  return t;
+}
+
+namespace
+{
+/// Everything of the VTK scene the core needs, gathered and validated in one place.
+class FrameBuilder
+{
+public:
+  FrameBuilder(vtkAttributedVolumeMapper* mapper, vtkAttributedVolumeMapper::Internals& impl)
+    : Mapper(mapper)
+    , Impl(impl)
+  {
+  }
+
+  /// Fills `frame` for an image of width x height at the given aspect; on failure returns a
+  /// message.
+  std::string Build(vtkRenderer* ren, vtkVolume* vol, int width, int height, double aspect,
+    avol::Frame& frame, bool& dataChanged);
+
+private:
+  vtkAttributedVolumeMapper* Mapper;
+  vtkAttributedVolumeMapper::Internals& Impl;
+
+  std::string Arrays(vtkImageData* image, vtkImageData* labelImage, avol::Frame& frame, bool& changed);
+  void Lights(vtkRenderer* ren, avol::Frame& frame);
+};
+
+std::string FrameBuilder::Arrays(
+  vtkImageData* image, vtkImageData* labelImage, avol::Frame& frame, bool& changed)
+{
+  vtkAttributedVolumeMapper* m = this->Mapper;
+  int dims[3];
+  image->GetDimensions(dims);
+  const vtkIdType n = vtkIdType(dims[0]) * dims[1] * dims[2];
+  if (n <= 0 || dims[0] < 1 || dims[1] < 1 || dims[2] < 1)
+  {
+    return "the input image is empty";
+  }
+  vtkDataArray* gray = nullptr;
+  if (m->GetGrayArrayName())
+  {
+    gray = image->GetPointData()->GetArray(m->GetGrayArrayName());
+  }
+  else if (vtkInformation* info = m->GetInputArrayInformation(0))
+  {
+    // SetInputArrayToProcess(0, ...): by name or by attribute type, point data only.
+    if (info->Has(vtkDataObject::FIELD_NAME()))
+    {
+      gray = image->GetPointData()->GetArray(info->Get(vtkDataObject::FIELD_NAME()));
+    }
+    else if (info->Has(vtkDataObject::FIELD_ATTRIBUTE_TYPE()))
+    {
+      gray = image->GetPointData()->GetAttribute(info->Get(vtkDataObject::FIELD_ATTRIBUTE_TYPE()));
+    }
+  }
+  if (!gray)
+  {
+    return std::string("the input has no gray-value point array") +
+      (m->GetGrayArrayName() ? std::string(" named \"") + m->GetGrayArrayName() + "\"" : std::string(" (no active scalars)"));
+  }
+  vtkDataArray* labels = nullptr;
+  vtkImageData* li = labelImage ? labelImage : image;
+  if (labelImage)
+  {
+    int ldims[3];
+    labelImage->GetDimensions(ldims);
+    if (ldims[0] != dims[0] || ldims[1] != dims[1] || ldims[2] != dims[2])
+    {
+      return "the label map on input port 1 is not on the gray-value image's grid";
+    }
+  }
+  const char* name = m->GetLabelArrayName();
+  labels = name ? li->GetPointData()->GetArray(name) : nullptr;
+  if (!labels && labelImage)
+  {
+    labels = labelImage->GetPointData()->GetScalars();
+  }
+  if (!labels)
+  {
+    return std::string("the input has no label point array named \"") + (name ? name : "") + "\"";
+  }
+  if (gray->GetNumberOfTuples() != n || labels->GetNumberOfTuples() != n)
+  {
+    return "the gray-value and label arrays must have one value per point of the image";
+  }
+  if (!IsIntegerType(labels->GetDataType()))
+  {
+    return std::string("the label array \"") + (labels->GetName() ? labels->GetName() : "") +
+      "\" has the non-integer type " + labels->GetDataTypeAsString();
+  }
+  if (labels->GetNumberOfComponents() != 1)
+  {
+    return "the label array must have one component";
+  }
+
+  changed = false;
+  if (this->Impl.Gray.Update(gray))
+  {
+    changed = true;
+    avol::ScalarType t;
+    if (!InPlaceGray(gray->GetDataType(), t) || !gray->HasStandardMemoryLayout())
+    {
+      this->Impl.Gray.ConvertTo(VTK_FLOAT);
+    }
+  }
+  if (this->Impl.Labels.Update(labels))
+  {
+    changed = true;
+    avol::LabelType t;
+    if (!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout())
+    {
+      double r[2];
+      labels->GetRange(r, 0);
+      if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
+      {
+        this->Impl.Labels = ArrayView();
+        return "label values beyond the range of a 32-bit integer are not supported";
+      }
+      this->Impl.Labels.ConvertTo(VTK_INT);
+    }
+  }
+
+  avol::VolumeView& gv = frame.Gray[0];
+  InPlaceGray(this->Impl.Gray.Read->GetDataType(), gv.Type);
+  SetView(this->Impl.Gray, dims, gv.Data, gv.Dims, gv.Inc);
+  double range[2];
+  this->Impl.Gray.Read->GetFiniteRange(range, 0);
+  gv.Range[0] = range[0];
+  gv.Range[1] = range[1];
+  frame.NumberOfVolumes = 1;
+
+  avol::LabelView& lv = frame.Labels;
+  InPlaceLabel(this->Impl.Labels.Read->GetDataType(), lv.Type);
+  SetView(this->Impl.Labels, dims, lv.Data, lv.Dims, lv.Inc);
+  this->Impl.Labels.Read->GetRange(range, 0);
+  lv.Range[0] = std::int64_t(range[0]);
+  lv.Range[1] = std::int64_t(range[1]);
+  return std::string();
+}
+
+void FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
+{
+  frame.Lights.clear();
+  vtkLightCollection* lights = ren->GetLights();
+  vtkCollectionSimpleIterator it;
+  lights->InitTraversal(it);
+  while (vtkLight* l = lights->GetNextLight(it))
+  {
+    if (!l->GetSwitch() || l->GetIntensity() <= 0)
+    {
+      continue;
+    }
+    avol::LightDesc d;
+    double p[3], f[3], c[3];
+    l->GetTransformedPosition(p);
+    l->GetTransformedFocalPoint(f);
+    d.Positional = l->GetPositional() != 0;
+    d.Position = avol::dvec3(p[0], p[1], p[2]);
+    const avol::dvec3 dir = d.Position - avol::dvec3(f[0], f[1], f[2]);
+    d.Direction = glm::length(dir) > 0 ? glm::normalize(dir) : avol::dvec3(0, 0, 1);
+    const double k = l->GetIntensity();
+    l->GetDiffuseColor(c);
+    d.Color = avol::vec3(float(c[0] * k), float(c[1] * k), float(c[2] * k));
+    l->GetSpecularColor(c);
+    d.SpecularColor = avol::vec3(float(c[0] * k), float(c[1] * k), float(c[2] * k));
+    frame.Lights.push_back(d);
+  }
+  if (frame.Lights.empty() && ren->GetAutomaticLightCreation())
+  {
+    // The renderer creates its headlight on its first render; the headless path may come first.
+    vtkCamera* cam = ren->GetActiveCamera();
+    avol::LightDesc d;
+    double p[3], f[3];
+    cam->GetPosition(p);
+    cam->GetFocalPoint(f);
+    d.Position = avol::dvec3(p[0], p[1], p[2]);
+    d.Direction = glm::normalize(d.Position - avol::dvec3(f[0], f[1], f[2]));
+    frame.Lights.push_back(d);
+  }
+}
+
+std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int height,
+  double aspect, avol::Frame& frame, bool& dataChanged)
+{
+  vtkAttributedVolumeMapper* m = this->Mapper;
+  if (!ren || !vol)
+  {
+    return "a renderer and a volume are required";
+  }
+  if (m->GetNumberOfInputConnections(0) < 1 && !m->GetInputDataObject(0, 0))
+  {
+    return "no input";
+  }
+  if (m->GetInputAlgorithm(0, 0))
+  {
+    m->GetInputAlgorithm(0, 0)->Update();
+  }
+  vtkImageData* image = vtkImageData::SafeDownCast(m->GetInputDataObject(0, 0));
+  vtkImageData* labelImage = nullptr;
+  if (m->GetNumberOfInputConnections(1) > 0)
+  {
+    if (m->GetInputAlgorithm(1, 0))
+    {
+      m->GetInputAlgorithm(1, 0)->Update();
+    }
+    labelImage = vtkImageData::SafeDownCast(m->GetInputDataObject(1, 0));
+  }
+  if (!image)
+  {
+    return "the input is not a vtkImageData";
+  }
+  vtkAttributedObjectTable* table = m->GetObjectTable();
+  if (!table)
+  {
+    return "no object table (SetObjectTable)";
+  }
+  const double* spacing = image->GetSpacing();
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(spacing[a] > 0) || !std::isfinite(spacing[a]))
+    {
+      return "the image spacing must be positive and finite";
+    }
+  }
+  if (!(std::fabs(image->GetDirectionMatrix()->Determinant()) > 1e-12))
+  {
+    return "the image's direction matrix is singular";
+  }
+  std::string err = this->Arrays(image, labelImage, frame, dataChanged);
+  if (!err.empty())
+  {
+    return err;
+  }
+
+  // index (of the arrays) -> world: vtkVolume matrix x index-to-physical x extent offset.
+  int ext[6];
+  image->GetExtent(ext);
+  vtkNew<vtkMatrix4x4> shift;
+  shift->SetElement(0, 3, ext[0]);
+  shift->SetElement(1, 3, ext[2]);
+  shift->SetElement(2, 3, ext[4]);
+  vtkNew<vtkMatrix4x4> i2w;
+  vtkMatrix4x4::Multiply4x4(image->GetIndexToPhysicalMatrix(), shift, i2w);
+  vtkMatrix4x4::Multiply4x4(vol->GetMatrix(), i2w, i2w);
+  frame.IndexToWorld = ToGlm(i2w);
+  const double det = glm::determinant(frame.IndexToWorld);
+  if (!(std::fabs(det) > 0) || !std::isfinite(det))
+  {
+    return "the volume's transform is singular";
+  }
+  frame.WorldToIndex = glm::inverse(frame.IndexToWorld);
+
+  vtkCamera* cam = ren->GetActiveCamera();
+  frame.Camera.WorldToNdc = ToGlm(cam->GetCompositeProjectionTransformMatrix(aspect, -1, 1));
+  frame.Camera.NdcToWorld = glm::inverse(frame.Camera.WorldToNdc);
+  frame.Camera.Parallel = cam->GetParallelProjection() != 0;
+  double cp[3];
+  cam->GetPosition(cp);
+  frame.Camera.Position = avol::dvec3(cp[0], cp[1], cp[2]);
+  frame.Width = width;
+  frame.Height = height;
+  this->Lights(ren, frame);
+
+  frame.Objects.clear();
+  for (int i = 0; i < table->GetNumberOfObjects(); ++i)
+  {
+    const vtkAttributedObjectTable::Entry* e = table->GetEntry(i);
+    avol::ObjectDesc d;
+    d.Label = e->Label;
+    d.Lower = e->Lower;
+    d.Upper = e->Upper;
+    d.Volume = e->Volume;
+    d.Manual = e->Manual;
+    d.Visible = e->Visible;
+    for (int k = 0; k < 3; ++k)
+    {
+      d.Color[k] = float(e->Color[k]);
+    }
+    d.Opacity = float(e->Opacity);
+    d.Ambient = float(e->Ambient);
+    d.Diffuse = float(e->Diffuse);
+    d.Specular = float(e->Specular);
+    d.SpecularPower = float(e->SpecularPower);
+    frame.Objects.push_back(d);
+  }
+
+  avol::RenderSettings& s = frame.Settings;
+  s.Mode = avol::RenderMode(m->GetRenderMode());
+  s.Kernel = avol::Reconstruction(m->GetInterpolation());
+  s.Locator = avol::SurfaceLocator(m->GetSurfaceLocator());
+  s.Gradient = avol::GradientMethod(m->GetGradientMethod());
+  s.Tolerance = m->GetSurfaceTolerance();
+  s.MaxRefinementSteps = m->GetMaximumRefinementSteps();
+  s.ReferenceKernel = m->GetUseReferenceKernel() != 0;
+  s.EmptySpaceSkipping = m->GetEmptySpaceSkipping() != 0;
+
+  // Smallest voxel edge in world units.
+  double voxel = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a)
+  {
+    if (frame.Labels.Dims[a] > 1)
+    {
+      voxel = std::min(voxel, glm::length(avol::dvec3(frame.IndexToWorld[a])));
+    }
+  }
+  if (!std::isfinite(voxel))
+  {
+    voxel = glm::length(avol::dvec3(frame.IndexToWorld[0]));
+  }
+  if (m->GetAutoAdjustSampleDistances())
+  {
+    // The pixel footprint at the volume's centre (paper §2.4), within [voxel/32, voxel/2].
+    const avol::dvec3 centre = avol::dvec3(frame.IndexToWorld *
+      glm::dvec4(0.5 * (frame.Labels.Dims[0] - 1), 0.5 * (frame.Labels.Dims[1] - 1),
+        0.5 * (frame.Labels.Dims[2] - 1), 1.0));
+    double footprint;
+    if (frame.Camera.Parallel)
+    {
+      footprint = 2.0 * cam->GetParallelScale() / height;
+    }
+    else
+    {
+      double dop[3];
+      cam->GetDirectionOfProjection(dop);
+      const double depth = std::max(glm::dot(centre - frame.Camera.Position, avol::dvec3(dop[0], dop[1], dop[2])), 0.0);
+      footprint = 2.0 * depth * std::tan(vtkMath::RadiansFromDegrees(cam->GetViewAngle() * 0.5)) / height;
+    }
+    s.SampleDistance = std::min(std::max(footprint, voxel / 32.0), voxel / 2.0);
+    if (!std::isfinite(s.SampleDistance) || !(s.SampleDistance > 0))
+    {
+      s.SampleDistance = voxel / 2.0;
+    }
+  }
+  else
+  {
+    s.SampleDistance = m->GetSampleDistance();
+  }
+  return std::string();
+}
+
+/// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
+bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThreads,
+  const avol::Buffers& out, avol::Statistics& stats, vtkRenderWindow* window)
+{
+  const avol::Frame& f = caster.GetFrame();
+  constexpr int TileSize = 16;
+  const int tx = (f.Width + TileSize - 1) / TileSize, ty = (f.Height + TileSize - 1) / TileSize;
+  const int tiles = tx * ty;
+  // Progress is reported, and abort checked, between batches of tile rows, on this thread.
+  const int batches = std::min(ty, 10);
+  vtkSMPThreadLocal<avol::Statistics> local;
+  bool aborted = false;
+  auto run = [&]() {
+    for (int b = 0; b < batches && !aborted; ++b)
+    {
+      const int first = (b * ty / batches) * tx, last = ((b + 1) * ty / batches) * tx;
+      vtkSMPTools::For(first, last, [&](vtkIdType begin, vtkIdType end) {
+        avol::Statistics& st = local.Local();
+        for (vtkIdType t = begin; t < end; ++t)
+        {
+          const int x = int(t % tx) * TileSize, y = int(t / tx) * TileSize;
+          caster.RenderTile(avol::Tile{ x, y, x + TileSize, y + TileSize }, out, st);
+        }
+      });
+      m->UpdateProgress(double(last) / tiles);
+      aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
+    }
+  };
+  if (numberOfThreads > 0)
+  {
+    vtkSMPTools::LocalScope(vtkSMPTools::Config{ numberOfThreads }, run);
+  }
+  else
+  {
+    run();
+  }
+  stats = avol::Statistics();
+  for (const avol::Statistics& st : local)
+  {
+    stats.Add(st);
+  }
+  return !aborted;
+}
+} // namespace
+
+int vtkAttributedVolumeMapper::RenderToImage(
+  vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output)
+{
+  if (!output)
+  {
+    vtkErrorMacro("RenderToImage needs an output image.");
+    return 0;
+  }
+  output->Initialize();
+  if (width < 1 || height < 1)
+  {
+    vtkErrorMacro("RenderToImage: the image size must be positive, not " << width << " x " << height);
+    return 0;
+  }
+  avol::Frame frame;
+  bool dataChanged = false;
+  const std::string err =
+    FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame, dataChanged);
+  std::string prep = err.empty() ? std::string() : err;
+  if (prep.empty())
+  {
+    if (dataChanged)
+    {
+      this->Impl->Caster.InvalidateData();
+    }
+    prep = this->Impl->Caster.Prepare(frame);
+  }
+  if (!prep.empty())
+  {
+    vtkErrorMacro("Cannot render: " << prep << ".");
+    return 0;
+  }
+  this->LastSampleDistance = frame.Settings.SampleDistance;
+
+  output->SetDimensions(width, height, 1);
+  const vtkIdType n = vtkIdType(width) * height;
+  vtkNew<vtkUnsignedCharArray> color;
+  color->SetName("Color");
+  color->SetNumberOfComponents(4);
+  color->SetNumberOfTuples(n);
+  vtkNew<vtkDoubleArray> position;
+  position->SetName("Position");
+  position->SetNumberOfComponents(3);
+  position->SetNumberOfTuples(n);
+  vtkNew<vtkFloatArray> normal;
+  normal->SetName("Normal");
+  normal->SetNumberOfComponents(3);
+  normal->SetNumberOfTuples(n);
+  vtkNew<vtkIntArray> label;
+  label->SetName("Label");
+  label->SetNumberOfTuples(n);
+  vtkNew<vtkFloatArray> depth;
+  depth->SetName("Depth");
+  depth->SetNumberOfTuples(n);
+
+  avol::Buffers out;
+  out.Color = color->GetPointer(0);
+  out.Position = position->GetPointer(0);
+  out.Normal = normal->GetPointer(0);
+  out.Label = label->GetPointer(0);
+  out.Depth = depth->GetPointer(0);
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
+  this->InvokeEvent(vtkCommand::StartEvent);
+  const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats, nullptr);
+  this->InvokeEvent(vtkCommand::EndEvent);
+  timer->StopTimer();
+  this->LastRenderTime = timer->GetElapsedTime();
+  if (!complete)
+  {
+    output->Initialize();
+    return 0;
+  }
+  vtkPointData* pd = output->GetPointData();
+  pd->AddArray(color);
+  pd->SetScalars(color);
+  pd->AddArray(position);
+  pd->AddArray(normal);
+  pd->AddArray(label);
+  pd->AddArray(depth);
+  return 1;
+}
+
+void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
+{
+  int vw, vh, vx, vy;
+  ren->GetTiledSizeAndOrigin(&vw, &vh, &vx, &vy);
+  if (vw < 1 || vh < 1)
+  {
+    return;
+  }
+  const int width = std::max(1, int(std::lround(vw / this->ImageSampleDistance)));
+  const int height = std::max(1, int(std::lround(vh / this->ImageSampleDistance)));
+  Internals& impl = *this->Impl;
+
+  avol::Frame frame;
+  bool dataChanged = false;
+  std::string err = FrameBuilder(this, impl).Build(ren, vol, width, height, double(vw) / vh, frame, dataChanged);
+  if (err.empty())
+  {
+    // Rays end at the opaque geometry already drawn: the window's depth at each ray's pixel.
+    int dw = 0, dh = 0;
+    if (impl.Display->ReadDepth(ren, impl.WindowDepth, dw, dh) && dw == vw && dh == vh)
+    {
+      impl.DepthLimit.resize(std::size_t(width) * height);
+      for (int j = 0; j < height; ++j)
+      {
+        const int sj = std::min(int((j + 0.5) * vh / height), vh - 1);
+        for (int i = 0; i < width; ++i)
+        {
+          const int si = std::min(int((i + 0.5) * vw / width), vw - 1);
+          impl.DepthLimit[std::size_t(j) * width + i] = impl.WindowDepth[std::size_t(sj) * vw + si];
+        }
+      }
+      frame.DepthLimit = impl.DepthLimit.data();
+    }
+    if (dataChanged)
+    {
+      impl.Caster.InvalidateData();
+    }
+    err = impl.Caster.Prepare(frame);
+  }
+  if (!err.empty())
+  {
+    vtkErrorMacro("Cannot render: " << err << ".");
+    return;
+  }
+  this->LastSampleDistance = frame.Settings.SampleDistance;
+  impl.Color.assign(std::size_t(width) * height * 4, 0);
+  impl.Depth.assign(std::size_t(width) * height, 1.f);
+  avol::Buffers out;
+  out.Color = impl.Color.data();
+  out.Depth = impl.Depth.data();
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
+  this->InvokeEvent(vtkCommand::StartEvent);
+  const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, ren->GetRenderWindow());
+  this->InvokeEvent(vtkCommand::EndEvent);
+  timer->StopTimer();
+  this->LastRenderTime = timer->GetElapsedTime();
+  if (complete)
+  {
+    impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height);
+  }
+}
+
+void vtkAttributedVolumeMapper::ReleaseGraphicsResources(vtkWindow* win)
+{
+  this->Impl->Display->ReleaseGraphicsResources(win);
+}
+
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfRays() const
+{
+  return this->Impl->Stats.Rays;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfSamples() const
+{
+  return this->Impl->Stats.Samples;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfInterpolations() const
+{
+  return this->Impl->Stats.Interpolations;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfReclassifications() const
+{
+  return this->Impl->Stats.Reclassifications;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfAmbiguousSamples() const
+{
+  return this->Impl->Stats.AmbiguousSamples;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfAttributeInterpolations() const
+{
+  return this->Impl->Stats.AttributeInterpolations;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfRefinementSteps() const
+{
+  return this->Impl->Stats.RefinementSteps;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfHits() const
+{
+  return this->Impl->Stats.Hits;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfSkippedCells() const
+{
+  return this->Impl->Stats.SkippedCells;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfUnbracketedRoots() const
+{
+  return this->Impl->Stats.UnbracketedRoots;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfZeroGradients() const
+{
+  return this->Impl->Stats.ZeroGradients;
+}
+const char* vtkAttributedVolumeMapper::GetLastKernelName() const
+{
+  return this->Impl->Caster.GetKernelName();
+}
+int vtkAttributedVolumeMapper::GetNumberOfDataBuilds() const
+{
+  return this->Impl->Caster.GetDataBuilds();
+}
+int vtkAttributedVolumeMapper::GetNumberOfTableBuilds() const
+{
+  return this->Impl->Caster.GetTableBuilds();
+}
+
+void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  static const char* modes[] = { "Reclassify", "VoxelDDA", "PointNearest" };
+  static const char* interp[] = { "Trilinear", "CubicBSpline" };
+  static const char* loc[] = { "None", "Linear", "Bisection", "Illinois" };
+  os << indent << "ObjectTable: " << this->ObjectTable << "\n";
+  os << indent << "GrayArrayName: " << (this->GrayArrayName ? this->GrayArrayName : "(active scalars)") << "\n";
+  os << indent << "LabelArrayName: " << (this->LabelArrayName ? this->LabelArrayName : "(none)") << "\n";
+  os << indent << "RenderMode: " << modes[this->RenderMode] << "\n";
+  os << indent << "Interpolation: " << interp[this->Interpolation] << "\n";
+  os << indent << "SurfaceLocator: " << loc[this->SurfaceLocator] << "\n";
+  os << indent << "SurfaceTolerance: " << this->SurfaceTolerance << "\n";
+  os << indent << "MaximumRefinementSteps: " << this->MaximumRefinementSteps << "\n";
+  static const char* gradients[] = { "Analytic", "CentralDifferences", "BSpline" };
+  os << indent << "GradientMethod: " << gradients[this->GradientMethod] << "\n";
+  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+  os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
+  os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
+  os << indent << "EmptySpaceSkipping: " << this->EmptySpaceSkipping << "\n";
+  os << indent << "UseReferenceKernel: " << this->UseReferenceKernel << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "LastKernel: " << this->GetLastKernelName() << "\n";
+  os << indent << "LastRenderTime: " << this->LastRenderTime << "\n";
+}

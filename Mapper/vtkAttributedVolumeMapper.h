@@ -1,0 +1,259 @@
+/**
+ * @class   vtkAttributedVolumeMapper
+ * @brief   CPU ray casting of labelled volumes with subvoxel object boundaries
+ *
+ * Renders the objects of a segmented (labelled) CT/MR volume as shaded opaque or transparent
+ * surfaces, with the method of Tiede, Schiemann and Hoehne, "High Quality Rendering of Attributed
+ * Volume Data" (IEEE Visualization 1998), the VOXEL-MAN ray caster:
+ *  - rays are cast in floating point through the volume (any vtkImageData: origin, anisotropic
+ *    spacing, direction matrix, and the vtkVolume's matrix);
+ *  - at every sample the gray value is interpolated (trilinear or cubic B-spline) and the sample
+ *    is *reclassified*: each distinct label of its 2x2x2 neighbourhood is tested once against
+ *    the intensity range of its object in the vtkAttributedObjectTable (manually segmented
+ *    objects: against their interpolated label indicator);
+ *  - where the ray enters an object the surface is located between the two samples (linear
+ *    interpolation, bisection or Illinois regula falsi to a tolerance) and shaded with the
+ *    gray-level gradient at that subvoxel point, with the renderer's lights.
+ * The classical discrete scan-conversion (voxel DDA, nearest label) and point sampling of the
+ * nearest label are available for comparison (SetRenderModeToVoxelDDA, ...PointNearest).
+ *
+ * Input: port 0, a vtkImageData with a gray-value point array (input array 0, default: the active
+ * scalars) and an integer label point array (default: the array named "Labels"); or the label map
+ * as its own vtkImageData on the same grid on port 1 (SetLabelMapConnection). Arrays are read in
+ * place for gray types unsigned char, short, unsigned short and float and label types unsigned
+ * char, unsigned short, short and int; other types are converted once per data change.
+ *
+ * The image is drawn into the render window with a depth per pixel, so opaque geometry and the
+ * volume hide each other correctly; rays stop at geometry already in the depth buffer.
+ * RenderToImage() renders without OpenGL into a vtkImageData with the point arrays "Color",
+ * "Position", "Normal", "Label" and "Depth".
+ *
+ * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
+ * the number of threads. Progress events are sent during a frame and
+ * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it.
+ *
+ * @sa vtkAttributedObjectTable vtkAnalyticPhantomSource
+ */
+#ifndef vtkAttributedVolumeMapper_h
+#define vtkAttributedVolumeMapper_h
+
+#include "vtkAttributedVolumeModule.h" // for export macro
+#include "vtkVolumeMapper.h"
+
+#include <memory> // for std::unique_ptr
+
+class vtkAttributedObjectTable;
+class vtkImageData;
+class vtkRenderer;
+class vtkVolume;
+
+class VTKATTRIBUTEDVOLUME_EXPORT vtkAttributedVolumeMapper : public vtkVolumeMapper
+{
+public:
+  static vtkAttributedVolumeMapper* New();
+  vtkTypeMacro(vtkAttributedVolumeMapper, vtkVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// The objects: label -> intensity range, colour, material. Required.
+  void SetObjectTable(vtkAttributedObjectTable* table);
+  vtkGetObjectMacro(ObjectTable, vtkAttributedObjectTable);
+  ///@}
+
+  ///@{
+  /**
+   * The label map: by default the point array named LabelArrayName ("Labels") of the input; or
+   * a second vtkImageData on the same grid connected here (its array LabelArrayName if present,
+   * else its active scalars).
+   */
+  void SetLabelMapConnection(vtkAlgorithmOutput* output);
+  void SetLabelMapData(vtkImageData* labels);
+  vtkSetStringMacro(LabelArrayName);
+  vtkGetStringMacro(LabelArrayName);
+  /// Gray values: the point array of this name, or (nullptr, the default) the active scalars.
+  vtkSetStringMacro(GrayArrayName);
+  vtkGetStringMacro(GrayArrayName);
+  ///@}
+
+  enum RenderModes
+  {
+    RECLASSIFY = 0,
+    VOXEL_DDA = 1,
+    POINT_NEAREST = 2
+  };
+  ///@{
+  /// The paper's reclassification (default), or a classical mode for comparison.
+  vtkSetClampMacro(RenderMode, int, RECLASSIFY, POINT_NEAREST);
+  vtkGetMacro(RenderMode, int);
+  void SetRenderModeToReclassify() { this->SetRenderMode(RECLASSIFY); }
+  void SetRenderModeToVoxelDDA() { this->SetRenderMode(VOXEL_DDA); }
+  void SetRenderModeToPointNearest() { this->SetRenderMode(POINT_NEAREST); }
+  ///@}
+
+  enum Interpolations
+  {
+    TRILINEAR = 0,
+    CUBIC_BSPLINE = 1
+  };
+  ///@{
+  /// Reconstruction of the gray values (default trilinear).
+  vtkSetClampMacro(Interpolation, int, TRILINEAR, CUBIC_BSPLINE);
+  vtkGetMacro(Interpolation, int);
+  void SetInterpolationToTrilinear() { this->SetInterpolation(TRILINEAR); }
+  void SetInterpolationToCubicBSpline() { this->SetInterpolation(CUBIC_BSPLINE); }
+  ///@}
+
+  enum SurfaceLocators
+  {
+    LOCATE_NONE = 0,
+    LOCATE_LINEAR = 1,
+    LOCATE_BISECTION = 2,
+    LOCATE_ILLINOIS = 3
+  };
+  ///@{
+  /**
+   * How the surface is located between the last sample outside and the first inside: not at all
+   * (the sample), linearly (paper §2.3), by bisection until |g - t| < epsilon (default), or by
+   * Illinois regula falsi to the same tolerance.
+   */
+  vtkSetClampMacro(SurfaceLocator, int, LOCATE_NONE, LOCATE_ILLINOIS);
+  vtkGetMacro(SurfaceLocator, int);
+  void SetSurfaceLocatorToNone() { this->SetSurfaceLocator(LOCATE_NONE); }
+  void SetSurfaceLocatorToLinear() { this->SetSurfaceLocator(LOCATE_LINEAR); }
+  void SetSurfaceLocatorToBisection() { this->SetSurfaceLocator(LOCATE_BISECTION); }
+  void SetSurfaceLocatorToIllinois() { this->SetSurfaceLocator(LOCATE_ILLINOIS); }
+  ///@}
+
+  ///@{
+  /**
+   * Epsilon of the surface location, as a fraction of the classification volume's scalar range
+   * (for label indicators: of 1). Must be > 0. Default 1e-3.
+   */
+  vtkSetMacro(SurfaceTolerance, double);
+  vtkGetMacro(SurfaceTolerance, double);
+  /// Bound on the refinement steps of one surface. Default 30.
+  vtkSetClampMacro(MaximumRefinementSteps, int, 0, 200);
+  vtkGetMacro(MaximumRefinementSteps, int);
+  ///@}
+
+  enum GradientMethods
+  {
+    GRADIENT_ANALYTIC = 0,
+    GRADIENT_CENTRAL_DIFFERENCES = 1,
+    GRADIENT_BSPLINE = 2
+  };
+  ///@{
+  /**
+   * The surface normal: the gradient of the interpolant, interpolated central differences, or
+   * (the default) the gradient of the cubic B-spline of the data at the surface point, which is
+   * smooth and the most accurate (see the README's accuracy table).
+   */
+  vtkSetClampMacro(GradientMethod, int, GRADIENT_ANALYTIC, GRADIENT_BSPLINE);
+  vtkGetMacro(GradientMethod, int);
+  ///@}
+
+  ///@{
+  /**
+   * Distance between samples along a ray, in world units, used when AutoAdjustSampleDistances
+   * is off. With it on (the default) the distance is the pixel footprint at the volume, never
+   * more than half the smallest voxel size (paper §2.4) and never less than 1/32 of it.
+   */
+  vtkSetMacro(SampleDistance, double);
+  vtkGetMacro(SampleDistance, double);
+  vtkSetMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkBooleanMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  /// The sample distance of the last frame (world units).
+  vtkGetMacro(LastSampleDistance, double);
+  ///@}
+
+  ///@{
+  /// Pixels per ray along each image axis in Render (1 = full resolution).
+  vtkSetClampMacro(ImageSampleDistance, double, 1.0, 16.0);
+  vtkGetMacro(ImageSampleDistance, double);
+  ///@}
+
+  ///@{
+  /// Empty-space skipping over macro-cells (default on; off only for tests and measurements).
+  vtkSetMacro(EmptySpaceSkipping, vtkTypeBool);
+  vtkGetMacro(EmptySpaceSkipping, vtkTypeBool);
+  vtkBooleanMacro(EmptySpaceSkipping, vtkTypeBool);
+  /// Use the generic reference kernel instead of the one specialized for the scene.
+  vtkSetMacro(UseReferenceKernel, vtkTypeBool);
+  vtkGetMacro(UseReferenceKernel, vtkTypeBool);
+  vtkBooleanMacro(UseReferenceKernel, vtkTypeBool);
+  /// Threads to use (0: vtkSMPTools' default). The image is the same for any number.
+  vtkSetClampMacro(NumberOfThreads, int, 0, 256);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /**
+   * Renders the volume as seen by the renderer's active camera and lights into `output`, an
+   * image of width x height pixels, without OpenGL. Pixel (i, j) is the ray through that pixel's
+   * centre at aspect width/height. Point arrays: "Color" (RGBA unsigned char), "Position" (world
+   * xyz of the visible surface, double), "Normal" (world unit normal, float), "Label" (label of
+   * the hit object, int, 0 = none) and "Depth" (window depth in [0, 1], float, 1 = none).
+   * Returns 1 on success, 0 on error (reported with vtkErrorMacro; output then empty).
+   */
+  int RenderToImage(vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output);
+
+  ///@{
+  /// Statistics of the last frame.
+  vtkTypeUInt64 GetLastNumberOfRays() const;
+  vtkTypeUInt64 GetLastNumberOfSamples() const;
+  vtkTypeUInt64 GetLastNumberOfInterpolations() const;
+  vtkTypeUInt64 GetLastNumberOfReclassifications() const;
+  vtkTypeUInt64 GetLastNumberOfAmbiguousSamples() const;
+  vtkTypeUInt64 GetLastNumberOfAttributeInterpolations() const;
+  vtkTypeUInt64 GetLastNumberOfRefinementSteps() const;
+  vtkTypeUInt64 GetLastNumberOfHits() const;
+  vtkTypeUInt64 GetLastNumberOfSkippedCells() const;
+  vtkTypeUInt64 GetLastNumberOfUnbracketedRoots() const;
+  vtkTypeUInt64 GetLastNumberOfZeroGradients() const;
+  /// Wall time of the last frame's ray casting, seconds.
+  vtkGetMacro(LastRenderTime, double);
+  /// The kernel the last frame ran (e.g. "Reclassify<Trilinear>").
+  const char* GetLastKernelName() const;
+  /// Rebuilds of the data-dependent (macro-cells) and table-dependent (lookup) structures.
+  int GetNumberOfDataBuilds() const;
+  int GetNumberOfTableBuilds() const;
+  ///@}
+
+  /// Implementation detail (the ray caster and its caches), shared with the .cxx helpers.
+  struct Internals;
+
+  void Render(vtkRenderer* ren, vtkVolume* vol) override;
+  void ReleaseGraphicsResources(vtkWindow* win) override;
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkAttributedVolumeMapper();
+  ~vtkAttributedVolumeMapper() override;
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+
+  vtkAttributedObjectTable* ObjectTable = nullptr;
+  char* LabelArrayName = nullptr;
+  char* GrayArrayName = nullptr;
+  int RenderMode = RECLASSIFY;
+  int Interpolation = TRILINEAR;
+  int SurfaceLocator = LOCATE_BISECTION;
+  double SurfaceTolerance = 1e-3;
+  int MaximumRefinementSteps = 30;
+  int GradientMethod = GRADIENT_BSPLINE;
+  double SampleDistance = 1.0;
+  vtkTypeBool AutoAdjustSampleDistances = 1;
+  double LastSampleDistance = 0;
+  double ImageSampleDistance = 1.0;
+  vtkTypeBool EmptySpaceSkipping = 1;
+  vtkTypeBool UseReferenceKernel = 0;
+  int NumberOfThreads = 0;
+  double LastRenderTime = 0;
+
+private:
+  vtkAttributedVolumeMapper(const vtkAttributedVolumeMapper&) = delete;
+  void operator=(const vtkAttributedVolumeMapper&) = delete;
+
+  std::unique_ptr<Internals> Impl;
+};
+
+#endif

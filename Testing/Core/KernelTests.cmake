@@ -1,0 +1,1 @@
+avol_core_test(avolKernelTest)

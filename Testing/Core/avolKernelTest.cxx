@@ -1,0 +1,523 @@
+// Unit tests of the ray-casting core: interpolation, root finding, reclassification, surface
+// location, determinism and the agreement of specialized kernels with the reference.
+#include "avolInterpolation.h"
+#include "avolRayCaster.h"
+#include "avolRootFind.h"
+#include "avolTestScenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace avol;
+using avol::test::Image;
+using avol::test::MakeFrame;
+using avol::test::Volume;
+
+namespace
+{
+
+// ---------------------------------------------------------------------------------------------
+// Interpolation is exact on linear fields, for every scalar type read in place.
+
+template <class T>
+class LinearField : public ::testing::Test
+{
+};
+using ScalarTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
+TYPED_TEST_SUITE(LinearField, ScalarTypes);
+
+TYPED_TEST(LinearField, TrilinearBSplineAndGradientsAreExact)
+{
+  const int dims[3] = { 9, 8, 7 };
+  const double a = 10, b = 3, c = 2, d = 5; // values 10 .. 10 + 24 + 14 + 30 fit every type
+  Volume<TypeParam> v(dims[0], dims[1], dims[2]);
+  v.Fill([&](double i, double j, double k) { return a + b * i + c * j + d * k; },
+    [](int, int, int) { return 0; });
+  const index_t inc[3] = { 1, dims[0], index_t(dims[0]) * dims[1] };
+  CornerSteps steps;
+  steps.Set(dims, inc);
+  std::mt19937 rng(7);
+  // Interior points, so the 4x4x4 block of the B-spline is never clamped.
+  std::uniform_real_distribution<double> ux(1.0, dims[0] - 2.0), uy(1.0, dims[1] - 2.0),
+    uz(1.0, dims[2] - 2.0);
+  for (int n = 0; n < 200; ++n)
+  {
+    const dvec3 p(ux(rng), uy(rng), uz(rng));
+    const Cell cell = LocateCell(p, dims);
+    float corner[8];
+    Gather8(v.Gray.data(), steps, steps.Offset(cell.Base), corner);
+    const double exact = a + b * p.x + c * p.y + d * p.z;
+    EXPECT_NEAR(Trilinear(corner, cell.Frac), exact, 1e-4 * exact);
+    const vec3 tg = TrilinearGradient(corner, cell.Frac);
+    EXPECT_NEAR(tg.x, b, 1e-4);
+    EXPECT_NEAR(tg.y, c, 1e-4);
+    EXPECT_NEAR(tg.z, d, 1e-4);
+    float block[64];
+    int idx[3][4];
+    Gather64(v.Gray.data(), dims, inc, cell.Base, block, idx);
+    vec3 bg;
+    // The cubic B-spline reproduces linear polynomials exactly.
+    EXPECT_NEAR(BSpline(block, cell.Frac, &bg), exact, 1e-4 * exact);
+    EXPECT_NEAR(bg.x, b, 1e-3);
+    EXPECT_NEAR(bg.y, c, 1e-3);
+    EXPECT_NEAR(bg.z, d, 1e-3);
+    const vec3 cd = CentralDifferenceGradient(block, idx, cell.Frac);
+    EXPECT_NEAR(cd.x, b, 1e-4);
+    EXPECT_NEAR(cd.y, c, 1e-4);
+    EXPECT_NEAR(cd.z, d, 1e-4);
+  }
+}
+
+TEST(Interpolation, SingleSampleAxisIsConstant)
+{
+  const int dims[3] = { 4, 4, 1 };
+  const dvec3 p(1.25, 2.5, 0.4);
+  const Cell c = LocateCell(p, dims);
+  EXPECT_EQ(c.Base[2], 0);
+  EXPECT_EQ(c.Frac[2], 0.f);
+  CornerSteps s;
+  const index_t inc[3] = { 1, 4, 16 };
+  s.Set(dims, inc);
+  EXPECT_EQ(s.Step[2], 0);
+}
+
+TEST(Interpolation, LocateCellClampsNonFinite)
+{
+  const int dims[3] = { 5, 5, 5 };
+  const Cell c = LocateCell(dvec3(std::nan(""), 1e300, -1e300), dims);
+  for (int a = 0; a < 3; ++a)
+  {
+    EXPECT_GE(c.Base[a], 0);
+    EXPECT_LE(c.Base[a], 3);
+    EXPECT_GE(c.Frac[a], 0.f);
+    EXPECT_LE(c.Frac[a], 1.f);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Root finders on closed-form profiles.
+
+TEST(RootFind, LinearFormulaAndPlateau)
+{
+  EXPECT_DOUBLE_EQ(LinearRoot(-1.0, 3.0), 0.25);
+  EXPECT_DOUBLE_EQ(LinearRoot(-2.0, -2.0), 1.0); // g_i == g_{i-1}: no division by zero
+  EXPECT_DOUBLE_EQ(LinearRoot(std::nan(""), 1.0), 1.0);
+}
+
+TEST(RootFind, BisectionAndIllinoisConvergeOnSmoothProfiles)
+{
+  // A cubic profile like the trilinear interpolant along a ray: root at s = 0.3718.
+  const double r = 0.3718;
+  auto f = [r](double s) { return (s - r) + 2.0 * (s - r) * (s - r) * (s - r); };
+  const double tol = 1e-9;
+  const RootResult b = Bisect(f, tol, 100, 1e-15);
+  const RootResult il = Illinois(f, f(0), f(1), tol, 100, 1e-15);
+  EXPECT_NEAR(b.S, r, 1e-8);
+  EXPECT_NEAR(il.S, r, 1e-8);
+  // The superlinear finder needs far fewer evaluations for the same tolerance.
+  EXPECT_LT(il.Steps, b.Steps / 2);
+}
+
+TEST(RootFind, BoundedForUnreachableToleranceAndNaN)
+{
+  auto f = [](double s) { return s - 0.5000001; };
+  // Tolerance 0 can never be met: stops at the step bound or the bracket width.
+  const RootResult b = Bisect(f, 0.0, 40, 1e-12);
+  EXPECT_LE(b.Steps, 40);
+  EXPECT_NEAR(b.S, 0.5000001, 1e-9);
+  const RootResult il = Illinois(f, f(0), f(1), 0.0, 40, 1e-12);
+  EXPECT_LE(il.Steps, 40);
+  EXPECT_NEAR(il.S, 0.5000001, 1e-9);
+  auto nan = [](double) { return std::nan(""); };
+  const RootResult bn = Bisect(nan, 1e-3, 1000, 1e-9);
+  EXPECT_LE(bn.Steps, 40); // the bracket width bound ends it long before the step bound
+  EXPECT_GE(bn.S, 0.0);
+  EXPECT_LE(bn.S, 1.0);
+  const RootResult iln = Illinois(nan, -1.0, 1.0, 1e-3, 1000, 1e-9);
+  EXPECT_GE(iln.S, 0.0);
+  EXPECT_LE(iln.S, 1.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reclassification and surface location on 1D profiles (rays along +x, exact answers).
+
+/// A gray ramp g = slope * x along x, constant in y and z, labels by x.
+Volume<float> Ramp(double slope, const std::function<int(int)>& labelOfX, int n = 16)
+{
+  Volume<float> v(n, 6, 6);
+  v.Fill([slope](double i, double, double) { return slope * i; },
+    [&](int i, int, int) { return labelOfX(i); });
+  return v;
+}
+
+/// Renders one ray along +x through y = z = 2.5 and returns the hit x (NaN if none).
+struct AxisHit
+{
+  double X = std::nan("");
+  int Label = 0;
+  vec3 Normal{ 0.f };
+};
+template <class T, class L>
+AxisHit CastAlongX(const Volume<T, L>& v, std::vector<ObjectDesc> objects,
+  SurfaceLocator locator = SurfaceLocator::Bisection, double sampleDistance = 0.5)
+{
+  // A 1x1 image: the single ray goes through the centre of the view.
+  Frame f = MakeFrame(v, dvec3(-5, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
+  f.Objects = std::move(objects);
+  f.Settings.Locator = locator;
+  f.Settings.SampleDistance = sampleDistance;
+  f.Settings.Tolerance = 1e-8;
+  RayCaster rc;
+  EXPECT_EQ(rc.Prepare(f), "");
+  Image img = avol::test::Render(rc);
+  AxisHit h;
+  if (img.Label[0])
+  {
+    h.X = img.Position[0];
+    h.Label = img.Label[0];
+    h.Normal = vec3(img.Normal[0], img.Normal[1], img.Normal[2]);
+  }
+  return h;
+}
+
+ObjectDesc Threshold(std::int64_t label, double lo, double hi)
+{
+  ObjectDesc o;
+  o.Label = label;
+  o.Lower = lo;
+  o.Upper = hi;
+  return o;
+}
+
+TEST(Reclassify, CounterZeroIsUnclassified)
+{
+  const Volume<float> v = Ramp(10, [](int) { return 1; });
+  const AxisHit h = CastAlongX(v, { Threshold(1, 1000, 2000) });
+  EXPECT_TRUE(std::isnan(h.X));
+}
+
+TEST(Reclassify, ThresholdSurfaceIsExactOnARamp)
+{
+  // g = 10 x; object [47, 1000]: the surface is at x = 4.7 whatever the sampling.
+  const Volume<float> v = Ramp(10, [](int) { return 1; });
+  for (double dt : { 0.5, 0.37, 0.1 })
+  {
+    const AxisHit h = CastAlongX(v, { Threshold(1, 47, 1000) }, SurfaceLocator::Bisection, dt);
+    EXPECT_NEAR(h.X, 4.7, 1e-5) << "dt " << dt;
+    EXPECT_EQ(h.Label, 1);
+    EXPECT_NEAR(h.Normal.x, -1.f, 1e-5f); // toward the viewer at -x
+    const AxisHit l = CastAlongX(v, { Threshold(1, 47, 1000) }, SurfaceLocator::Linear, dt);
+    EXPECT_NEAR(l.X, 4.7, 1e-5) << "linear is exact on a linear profile";
+    const AxisHit i = CastAlongX(v, { Threshold(1, 47, 1000) }, SurfaceLocator::Illinois, dt);
+    EXPECT_NEAR(i.X, 4.7, 1e-5);
+  }
+  // Without location the hit is the first sample inside: on the sample lattice, past 4.7.
+  const AxisHit n = CastAlongX(v, { Threshold(1, 47, 1000) }, SurfaceLocator::None, 0.5);
+  EXPECT_GT(n.X, 4.7);
+  EXPECT_LT(n.X, 4.7 + 0.5 + 1e-9);
+}
+
+TEST(Reclassify, UpperBoundIsTheThresholdWhenComingFromAbove)
+{
+  // g = 150 - 10 x: the ray starts above the range [0, 103] and enters it at x = 4.7.
+  Volume<float> v(16, 6, 6);
+  v.Fill([](double i, double, double) { return 150 - 10 * i; }, [](int, int, int) { return 3; });
+  const AxisHit h = CastAlongX(v, { Threshold(3, 0, 103) });
+  EXPECT_NEAR(h.X, 4.7, 1e-5);
+}
+
+TEST(Reclassify, TouchingRangesGiveOneBoundary)
+{
+  // Two objects whose ranges touch at 70: object 1 [0, 70), object 2 [70, 1000]; labels
+  // change at x = 5 (label 1 below), the gray boundary is at x = 7.
+  const Volume<float> v = Ramp(10, [](int i) { return i < 5 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 0, 69.999), Threshold(2, 70, 1000) };
+  objs[0].Visible = false;
+  const AxisHit h = CastAlongX(v, objs);
+  EXPECT_NEAR(h.X, 7.0, 1e-5);
+  EXPECT_EQ(h.Label, 2);
+}
+
+TEST(Reclassify, GapLeavesUnclassifiedSpaceBetweenTwoSurfaces)
+{
+  // Ranges [0, 40] and [60, 1000] with a gap; labels change at x = 5.
+  const Volume<float> v = Ramp(10, [](int i) { return i < 5 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 0, 40), Threshold(2, 60, 1000) };
+  objs[0].Visible = false;
+  const AxisHit h = CastAlongX(v, objs);
+  EXPECT_NEAR(h.X, 6.0, 1e-5); // the front-facing surface of object 2
+  objs[0].Visible = true;
+  objs[1].Visible = false;
+  // Object 1 starts at the volume's entry (x = 0): a cut face there, normal toward the viewer.
+  const AxisHit first = CastAlongX(v, objs);
+  EXPECT_NEAR(first.X, 0.0, 1e-9);
+  EXPECT_NEAR(first.Normal.x, -1.f, 1e-6f);
+}
+
+TEST(Reclassify, OverlapRuleOneTakesTheObjectWhoseRangeIsEntered)
+{
+  // Object 1 [0, 200] (hidden) and object 2 [50, 200] overlap; labels 1 up to x = 5, 2 from
+  // x = 6. At x = 5 both labels are in the neighbourhood and both ranges hold g = 50 (counter
+  // 2); only object 2's range was just entered (g = 45 at the sample before), so it is taken,
+  // and its surface is its threshold g = 50 at x = 5.
+  const Volume<float> v = Ramp(10, [](int i) { return i <= 5 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 0, 200), Threshold(2, 50, 200) };
+  objs[0].Visible = false;
+  const AxisHit h = CastAlongX(v, objs);
+  EXPECT_EQ(h.Label, 2);
+  EXPECT_NEAR(h.X, 5.0, 1e-5);
+}
+
+TEST(Reclassify, ManualObjectsUseTheLabelIndicator)
+{
+  // Constant gray (no boundary); label 4 for x >= 6: indicator 0.5 at x = 5.5.
+  Volume<float> v(16, 6, 6);
+  v.Fill([](double, double, double) { return 100; }, [](int i, int, int) { return i >= 6 ? 4 : 0; });
+  ObjectDesc m;
+  m.Label = 4;
+  m.Manual = true;
+  const AxisHit h = CastAlongX(v, { m });
+  EXPECT_EQ(h.Label, 4);
+  EXPECT_NEAR(h.X, 5.5, 1e-5);
+  EXPECT_NEAR(h.Normal.x, -1.f, 1e-5f);
+}
+
+TEST(Reclassify, RuleThreeUsesAttributeInterpolationWhenNoThresholdSeparates)
+{
+  // Two threshold objects with the same range (gyri of the gray matter): no threshold
+  // separates them, so their boundary is the 0.5 level of the label indicator, x = 6.5.
+  Volume<float> v(16, 6, 6);
+  v.Fill([](double, double, double) { return 100; }, [](int i, int, int) { return i >= 7 ? 2 : 1; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 50, 150), Threshold(2, 50, 150) };
+  objs[0].Visible = false;
+  const AxisHit h = CastAlongX(v, objs);
+  EXPECT_EQ(h.Label, 2);
+  EXPECT_NEAR(h.X, 6.5, 1e-5);
+}
+
+TEST(Reclassify, NaNAndInfinityClassifyAsNothing)
+{
+  Volume<float> v(16, 6, 6);
+  v.Fill([](double i, double, double) { return i < 8 ? std::nan("") : (i < 10 ? INFINITY : 100.0); },
+    [](int, int, int) { return 1; });
+  Frame f = MakeFrame(v, dvec3(-5, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 3, 3, 8, 8);
+  f.Objects = { Threshold(1, 50, 1e30) };
+  RayCaster rc;
+  ASSERT_EQ(rc.Prepare(f), "");
+  const Image img = avol::test::Render(rc);
+  for (std::size_t p = 0; p < img.Label.size(); ++p)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      ASSERT_TRUE(std::isfinite(img.Position[3 * p + k]));
+      ASSERT_TRUE(std::isfinite(img.Normal[3 * p + k]));
+    }
+    if (img.Label[p])
+    {
+      // The cells that touch x = 9 (Inf) or x < 8 (NaN) interpolate to non-finite values.
+      EXPECT_GE(img.Position[3 * p], 10.0 - 1e-9);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A partial-volume sphere: accuracy, determinism, skipping and the reference kernel.
+
+struct SphereScene
+{
+  // ACCURACY.md's sphere: R = 16 voxels, centre off the grid by (0.31, -0.17, 0.43).
+  Volume<std::uint8_t> V{ 48, 48, 48 };
+  dvec3 Centre{ 24.31, 23.83, 24.43 };
+  double Radius = 16;
+
+  SphereScene()
+  {
+    // Gray = 200 x coverage of the voxel box (4^3 supersampling); label = the centre's.
+    const int n = 4;
+    V.Fill(
+      [&](double i, double j, double k) {
+        int inside = 0;
+        for (int c = 0; c < n; ++c)
+          for (int b = 0; b < n; ++b)
+            for (int a = 0; a < n; ++a)
+            {
+              const dvec3 q(i - 0.5 + (a + 0.5) / n, j - 0.5 + (b + 0.5) / n, k - 0.5 + (c + 0.5) / n);
+              inside += glm::length(q - Centre) < Radius;
+            }
+        return std::lround(200.0 * inside / (n * n * n));
+      },
+      [&](int i, int j, int k) { return glm::length(dvec3(i, j, k) - Centre) < Radius ? 1 : 0; });
+  }
+
+  Frame View(int pixels) const
+  {
+    Frame f = MakeFrame(V, Centre + dvec3(-40, -13, 9), Centre, dvec3(0, 0, 1), Radius * 1.2,
+      Radius * 1.2, pixels, pixels);
+    ObjectDesc s = Threshold(1, 100, 255);
+    f.Objects = { s };
+    f.Settings.SampleDistance = 0.25;
+    return f;
+  }
+
+  struct Errors
+  {
+    double PositionRms = 0, NormalMean = 0;
+    int Hits = 0;
+  };
+  Errors Measure(const Image& img) const
+  {
+    Errors e;
+    double sum2 = 0, sumAngle = 0;
+    for (std::size_t p = 0; p < img.Label.size(); ++p)
+    {
+      if (!img.Label[p])
+        continue;
+      const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+      const double d = glm::length(x - Centre) - Radius;
+      sum2 += d * d;
+      const dvec3 n(img.Normal[3 * p], img.Normal[3 * p + 1], img.Normal[3 * p + 2]);
+      const double c = glm::dot(glm::normalize(n), glm::normalize(x - Centre));
+      sumAngle += std::acos(std::min(1.0, std::max(-1.0, c))) * 180.0 / glm::pi<double>();
+      ++e.Hits;
+    }
+    e.PositionRms = std::sqrt(sum2 / std::max(e.Hits, 1));
+    e.NormalMean = sumAngle / std::max(e.Hits, 1);
+    return e;
+  }
+};
+
+TEST(Sphere, ReclassificationIsSubvoxelAccurateAndClassicalModesAreNot)
+{
+  SphereScene scene;
+  RayCaster rc;
+  Frame f = scene.View(96);
+  ASSERT_EQ(rc.Prepare(f), "");
+  const SphereScene::Errors e = scene.Measure(avol::test::Render(rc));
+  EXPECT_GT(e.Hits, 4000);
+  EXPECT_LT(e.PositionRms, 0.05);
+  EXPECT_LT(e.NormalMean, 3.0);
+
+  f.Settings.Mode = RenderMode::VoxelDDA;
+  ASSERT_EQ(rc.Prepare(f), "");
+  const SphereScene::Errors dda = scene.Measure(avol::test::Render(rc));
+  f.Settings.Mode = RenderMode::PointNearest;
+  ASSERT_EQ(rc.Prepare(f), "");
+  const SphereScene::Errors nearest = scene.Measure(avol::test::Render(rc));
+  EXPECT_GT(dda.PositionRms, 5 * e.PositionRms);
+  EXPECT_GT(nearest.PositionRms, 5 * e.PositionRms);
+}
+
+void ExpectSameImage(const Image& a, const Image& b, double positionTolerance = 0.0)
+{
+  ASSERT_EQ(a.Label, b.Label);
+  for (std::size_t i = 0; i < a.Color.size(); ++i)
+  {
+    ASSERT_LE(std::abs(int(a.Color[i]) - int(b.Color[i])), positionTolerance > 0 ? 1 : 0) << i;
+  }
+  for (std::size_t i = 0; i < a.Position.size(); ++i)
+  {
+    ASSERT_LE(std::fabs(a.Position[i] - b.Position[i]), positionTolerance) << i;
+  }
+}
+
+TEST(Sphere, ImageDoesNotDependOnTilesOrTheirOrder)
+{
+  SphereScene scene;
+  RayCaster rc;
+  ASSERT_EQ(rc.Prepare(scene.View(64)), "");
+  const Image a = avol::test::Render(rc, 16, false);
+  const Image b = avol::test::Render(rc, 7, true);
+  ExpectSameImage(a, b);
+  EXPECT_EQ(a.Depth, b.Depth);
+  EXPECT_EQ(a.Normal, b.Normal);
+}
+
+TEST(Sphere, EmptySpaceSkippingChangesNothingButTheWork)
+{
+  SphereScene scene;
+  RayCaster rc;
+  Frame f = scene.View(64);
+  ASSERT_EQ(rc.Prepare(f), "");
+  const Image skipped = avol::test::Render(rc);
+  f.Settings.EmptySpaceSkipping = false;
+  ASSERT_EQ(rc.Prepare(f), "");
+  const Image full = avol::test::Render(rc);
+  ExpectSameImage(skipped, full);
+  EXPECT_GT(skipped.Stats.SkippedCells, 0u);
+  EXPECT_EQ(full.Stats.SkippedCells, 0u);
+  EXPECT_LT(skipped.Stats.Samples, full.Stats.Samples);
+}
+
+TEST(Sphere, SpecializedKernelsEqualTheReference)
+{
+  SphereScene scene;
+  for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+  {
+    for (SurfaceLocator l : { SurfaceLocator::Linear, SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+    {
+      RayCaster rc;
+      Frame f = scene.View(48);
+      f.Settings.Kernel = k;
+      f.Settings.Locator = l;
+      ASSERT_EQ(rc.Prepare(f), "");
+      const std::string name = rc.GetKernelName();
+      const Image fast = avol::test::Render(rc);
+      f.Settings.ReferenceKernel = true;
+      ASSERT_EQ(rc.Prepare(f), "");
+      EXPECT_NE(name, rc.GetKernelName());
+      const Image ref = avol::test::Render(rc);
+      ExpectSameImage(fast, ref, 1e-5);
+    }
+  }
+}
+
+TEST(Sphere, ColourChangesKeepTheAccelerationStructures)
+{
+  SphereScene scene;
+  RayCaster rc;
+  Frame f = scene.View(16);
+  ASSERT_EQ(rc.Prepare(f), "");
+  EXPECT_EQ(rc.GetDataBuilds(), 1);
+  EXPECT_EQ(rc.GetTableBuilds(), 1);
+  f.Objects[0].Color[0] = 0.2f;
+  ASSERT_EQ(rc.Prepare(f), "");
+  EXPECT_EQ(rc.GetTableBuilds(), 1);
+  f.Objects[0].Lower = 120;
+  ASSERT_EQ(rc.Prepare(f), "");
+  EXPECT_EQ(rc.GetTableBuilds(), 2);
+  EXPECT_EQ(rc.GetDataBuilds(), 1);
+  rc.InvalidateData();
+  ASSERT_EQ(rc.Prepare(f), "");
+  EXPECT_EQ(rc.GetDataBuilds(), 2);
+}
+
+TEST(Prepare, RejectsBadFramesWithAMessage)
+{
+  SphereScene scene;
+  RayCaster rc;
+  Frame f = scene.View(8);
+  Frame bad = f;
+  bad.Settings.SampleDistance = 0;
+  EXPECT_NE(rc.Prepare(bad).find("sample distance"), std::string::npos);
+  bad = f;
+  bad.Settings.Tolerance = -1;
+  EXPECT_NE(rc.Prepare(bad).find("tolerance"), std::string::npos);
+  bad = f;
+  bad.Objects[0].Lower = 300;
+  EXPECT_NE(rc.Prepare(bad).find("lower bound"), std::string::npos);
+  bad = f;
+  bad.Labels.Data = nullptr;
+  EXPECT_NE(rc.Prepare(bad), "");
+  bad = f;
+  bad.Gray[0].Dims[0] = 3;
+  EXPECT_NE(rc.Prepare(bad).find("grid"), std::string::npos);
+  // Nothing is rendered after a failed Prepare.
+  Image img;
+  const Buffers b = img.Bind(8, 8);
+  rc.RenderTile(Tile{ 0, 0, 8, 8 }, b, img.Stats);
+  EXPECT_EQ(img.Stats.Rays, 0u);
+}
+
+} // namespace
