@@ -15,6 +15,7 @@
 #include "avolPhantom.h"
 
 #include <glm/glm.hpp>
+#include <glm/gtc/constants.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -9,6 +9,6 @@ if (avol_tests)
   vtk_test_cxx_executable(vtkAttributedVolumeCxxTests avol_tests RENDERING_FACTORY)
   target_include_directories(vtkAttributedVolumeCxxTests PRIVATE
     "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/Mapper" "${PROJECT_SOURCE_DIR}/Mapper/Core"
-    "${PROJECT_SOURCE_DIR}/Filters")
+    "${PROJECT_SOURCE_DIR}/Filters" "${PROJECT_SOURCE_DIR}/Testing/Common")
   target_link_libraries(vtkAttributedVolumeCxxTests PRIVATE avolcore)
 endif ()
