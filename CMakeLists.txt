@@ -39,6 +39,17 @@ if (AVOL_BUILD_TESTING)
   enable_testing()
 endif ()
 
+# Python: `import attributedvolume` next to Debian's vtkmodules (the tests need the paths
+# before vtk_module_build adds Testing/).
+find_package(Python3 COMPONENTS Interpreter)
+set(AVOL_WRAP_PYTHON OFF)
+if (Python3_FOUND AND TARGET VTK::WrappingPythonCore)
+  set(AVOL_WRAP_PYTHON ON)
+  set(AVOL_PYTHON_SITE
+    "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
+  set(AVOL_BUILD_PYTHONPATH "${CMAKE_BINARY_DIR}/${AVOL_PYTHON_SITE}")
+endif ()
+
 # The ray caster: plain C++17 + GLM, no VTK types. Built and unit-tested on its own.
 add_subdirectory(Mapper/Core)
 
@@ -64,10 +75,7 @@ vtk_module_build(
   VERSION             "${PROJECT_VERSION}"
   SOVERSION           "${PROJECT_VERSION_MAJOR}")
 
-# Python: `import attributedvolume` next to Debian's vtkmodules.
-find_package(Python3 COMPONENTS Interpreter)
-set(AVOL_PYTHON_SITE "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
-if (Python3_FOUND AND TARGET VTK::WrappingPythonCore)
+if (AVOL_WRAP_PYTHON)
   vtk_module_wrap_python(
     MODULES             ${avol_modules}
     TARGET              AttributedVolume::Python
@@ -83,7 +91,6 @@ if (Python3_FOUND AND TARGET VTK::WrappingPythonCore)
   install(FILES Mapper/Python/__init__.py DESTINATION "${AVOL_PYTHON_SITE}/attributedvolume")
   install(EXPORT AttributedVolumePython NAMESPACE AttributedVolume::
     DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/AttributedVolume")
-  set(AVOL_BUILD_PYTHONPATH "${CMAKE_BINARY_DIR}/${AVOL_PYTHON_SITE}")
   # `source build/avol-env.sh` makes /usr/bin/python3 find the package in the build tree.
   file(WRITE "${CMAKE_BINARY_DIR}/avol-env.sh"
     "export PYTHONPATH=\"${AVOL_BUILD_PYTHONPATH}\${PYTHONPATH:+:\$PYTHONPATH}\"\n"

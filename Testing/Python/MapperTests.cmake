@@ -1,0 +1,1 @@
+avol_add_python_test(TestAttributedVolumeMapper)

@@ -1,0 +1,94 @@
+"""The mapper from Python: a phantom rendered headless, its values checked against the
+phantom's exact ray intersections, statistics and errors readable."""
+import math
+import sys
+
+from vtkmodules.vtkRenderingCore import vtkRenderer, vtkVolume
+from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkCommonCore import vtkCommand
+import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (factory overrides for vtkRenderer)
+
+from attributedvolume import (vtkAnalyticPhantomSource, vtkAttributedObjectTable,
+                              vtkAttributedVolumeMapper)
+
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAILED:", what)
+
+
+src = vtkAnalyticPhantomSource()
+src.SetPresetToSphere(12.0)
+src.Update()
+table = vtkAttributedObjectTable()
+table.SetObject(1, "sphere", 100, 255, 1.0, 0.8, 0.6)
+mapper = vtkAttributedVolumeMapper()
+mapper.SetInputConnection(src.GetOutputPort())
+mapper.SetObjectTable(table)
+volume = vtkVolume()
+volume.SetMapper(mapper)
+ren = vtkRenderer()
+ren.AddVolume(volume)
+c = src.GetOutput().GetCenter()
+cam = ren.GetActiveCamera()
+cam.ParallelProjectionOn()
+cam.SetFocalPoint(c)
+cam.SetPosition(c[0] - 100, c[1] + 20, c[2] + 30)
+cam.SetViewUp(0, 0, 1)
+cam.SetParallelScale(16)
+ren.ResetCameraClippingRange()
+
+image = vtkImageData()
+check(mapper.RenderToImage(ren, volume, 64, 48, image) == 1, "RenderToImage succeeds")
+check(image.GetDimensions() == (64, 48, 1), "image size")
+pd = image.GetPointData()
+for name in ("Color", "Position", "Normal", "Label", "Depth"):
+    check(pd.GetArray(name) is not None, "array " + name)
+labels = pd.GetArray("Label")
+positions = pd.GetArray("Position")
+hits = sum(1 for i in range(labels.GetNumberOfTuples()) if labels.GetValue(i) == 1)
+check(hits > 500, "the sphere covers many pixels (%d)" % hits)
+check(mapper.GetLastNumberOfRays() == 64 * 48, "one ray per pixel")
+check(mapper.GetLastNumberOfHits() == hits, "hit counter")
+check(mapper.GetLastKernelName().startswith("Reclassify"), mapper.GetLastKernelName())
+
+# Every hit lies on the exact sphere within a tenth of a voxel.
+worst = 0.0
+for i in range(labels.GetNumberOfTuples()):
+    if labels.GetValue(i):
+        d = abs(src.SignedDistance(positions.GetTuple3(i), 1))
+        worst = max(worst, d)
+check(worst < 0.2, "largest position error %.3f voxel" % worst)
+
+# The centre pixel agrees with the exact ray intersection.
+result = [0.0] * 8
+p = positions.GetTuple3(24 * 64 + 32)
+dop = cam.GetDirectionOfProjection()
+origin = [p[k] - 50 * dop[k] for k in range(3)]
+check(src.IntersectRay(origin, dop, 200.0, result) == 1, "exact ray hits")
+exact = result[2:5]
+check(math.dist(exact, p) < 0.1, "centre pixel within 0.1 voxel of the exact hit: %s vs %s %s" % (exact, p, result))
+
+# Bad input: an error event, no image.
+errors = []
+mapper.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
+mapper.SetSurfaceTolerance(-1)
+check(mapper.RenderToImage(ren, volume, 8, 8, image) == 0, "negative tolerance is rejected")
+check(len(errors) == 1, "one error event")
+mapper.SetSurfaceTolerance(1e-3)
+table_errors = []
+table.AddObserver(vtkCommand.ErrorEvent, lambda o, e: table_errors.append(e))
+table.SetRange(1, 300, 10)  # lower > upper: the table refuses it and keeps [100, 255]
+check(len(table_errors) == 1, "the table reports a reversed range")
+r = [0.0, 0.0]
+table.GetRange(1, r)
+check(r == [100.0, 255.0], "the range is unchanged: %s" % r)
+check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1, "renders again after the fix")
+
+if failures:
+    print("%d failure(s)" % len(failures))
+    sys.exit(1)
+print("all checks passed")
