@@ -263,9 +263,12 @@ private:
     return best;
   }
 
-  double SampleT(std::int64_t j, std::int64_t k0, double t0) const
+  /// Sample j of a ray: j = -1 at T0, the lattice in between, and one last sample exactly at
+  /// T1 (jEnd + 1), so a surface between the last lattice point and the end (the volume's
+  /// exit, or opaque geometry in the depth buffer) is still found.
+  double SampleT(std::int64_t j, std::int64_t k0, double t0, std::int64_t jEnd, double t1) const
   {
-    return j < 0 ? t0 : double(k0 + j) * this->Dt;
+    return j < 0 ? t0 : (j > jEnd ? t1 : double(k0 + j) * this->Dt);
   }
 
   void March(const Ray& ray, PixelResult& px, Statistics& st) const
@@ -278,9 +281,9 @@ private:
     Sample a, b;
     Sample* prev = nullptr;
     Sample* cur = &a;
-    for (std::int64_t j = -1; j <= jEnd; ++j)
+    for (std::int64_t j = -1; j <= jEnd + 1; ++j)
     {
-      const double t = this->SampleT(j, k0, ray.T0);
+      const double t = this->SampleT(j, k0, ray.T0, jEnd, ray.T1);
       const dvec3 p = ray.Origin + t * ray.Dir;
       const Cell c = LocateCell(p, this->Dims);
       if (this->Skipping && j >= 0)
@@ -297,7 +300,7 @@ private:
         }
         if (!prev && j >= 0)
         {
-          prev = this->WarmUp(ray, j, k0, a, b, cur, st);
+          prev = this->WarmUp(ray, j, k0, jEnd, a, b, cur, st);
         }
       }
       ++st.Samples;
@@ -342,17 +345,17 @@ private:
 
   /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them
   /// (classification of j-1 depends on the gray values of j-2; nothing older matters).
-  Sample* WarmUp(const Ray& ray, std::int64_t j, std::int64_t k0, Sample& a, Sample& b,
-    Sample*& cur, Statistics& st) const
+  Sample* WarmUp(const Ray& ray, std::int64_t j, std::int64_t k0, std::int64_t jEnd, Sample& a,
+    Sample& b, Sample*& cur, Statistics& st) const
   {
     Sample* older = nullptr;
     Sample* p1 = &a;
     if (j - 2 >= -1)
     {
-      this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, ray.T0) * ray.Dir);
+      this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, ray.T0, jEnd, ray.T1) * ray.Dir);
       older = &b;
     }
-    this->Locate(*p1, ray.Origin + this->SampleT(j - 1, k0, ray.T0) * ray.Dir);
+    this->Locate(*p1, ray.Origin + this->SampleT(j - 1, k0, ray.T0, jEnd, ray.T1) * ray.Dir);
     p1->Class = this->Classify(*p1, older, st);
     cur = &b;
     return p1;
@@ -742,10 +745,11 @@ private:
     const std::int64_t k0 = std::int64_t(std::ceil(ray.T0 / dt));
     const std::int64_t k1 = std::min(std::int64_t(std::floor(ray.T1 / dt)), k0 + MaxSamplesPerRay);
     std::uint16_t previous = 0;
-    for (std::int64_t k = k0; k <= k1; ++k)
+    for (std::int64_t k = k0; k <= k1 + 1; ++k)
     {
       ++st.Samples;
-      const dvec3 p = ray.Origin + double(k) * dt * ray.Dir;
+      // The last sample is the ray's end itself (volume exit or opaque geometry).
+      const dvec3 p = ray.Origin + (k > k1 ? ray.T1 : double(k) * dt) * ray.Dir;
       int v[3];
       index_t lo = 0, go = 0;
       for (int a = 0; a < 3; ++a)

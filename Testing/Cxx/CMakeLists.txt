@@ -6,9 +6,13 @@ include("${CMAKE_CURRENT_SOURCE_DIR}/DisplayTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/MapperTests.cmake" OPTIONAL)
 
 if (avol_tests)
-  vtk_test_cxx_executable(vtkAttributedVolumeCxxTests avol_tests RENDERING_FACTORY)
+  # Mesa's llvmpipe raises floating-point exceptions while creating a context: keep them off
+  # (VTK's test driver turns them on in Debug and sanitizer builds).
+  vtk_test_cxx_executable(vtkAttributedVolumeCxxTests avol_tests RENDERING_FACTORY
+    DISABLE_FLOATING_POINT_EXCEPTIONS)
   target_include_directories(vtkAttributedVolumeCxxTests PRIVATE
     "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/Mapper" "${PROJECT_SOURCE_DIR}/Mapper/Core"
     "${PROJECT_SOURCE_DIR}/Filters" "${PROJECT_SOURCE_DIR}/Testing/Common")
-  target_link_libraries(vtkAttributedVolumeCxxTests PRIVATE avolcore)
+  find_package(OpenGL REQUIRED)
+  target_link_libraries(vtkAttributedVolumeCxxTests PRIVATE avolcore OpenGL::GL)
 endif ()

@@ -1,0 +1,333 @@
+#include "vtkAttributedVolumeDisplay.h"
+
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLQuadHelper.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLShaderCache.h"
+#include "vtkOpenGLState.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkShaderProgram.h"
+#include "vtkSmartPointer.h"
+#include "vtkTextureObject.h"
+#include "vtk_glew.h" // GL enums only: every GL call goes through VTK classes
+
+namespace
+{
+// The vertex shader is vtkOpenGLQuadHelper's default: a [-1,1]^2 quad (the whole current
+// viewport) with texCoord in [0,1]^2. At a pixel centre texCoord * texSize is (i + 0.5) * w / W,
+// so a 1:1 image maps to exact texels and a 1:k image to the nearest one. Texels are read with
+// texelFetch (no GL filtering), so depth is never interpolated and colour is interpolated in the
+// shader on premultiplied values.
+const char* const avolDisplayFS = R"GLSL(//VTK::System::Dec
+//VTK::Output::Dec
+uniform sampler2D colorTex;  // RGBA8, straight alpha, nearest, clamp
+uniform sampler2D depthTex;  // R32F window depth, nearest, clamp
+uniform ivec2 texSize;        // image size in pixels
+uniform int linearColor;      // 1: bilinear premultiplied colour, 0: nearest
+in vec2 texCoord;
+
+// A texel as premultiplied colour; one without a surface (depth 1) is transparent.
+vec4 premultipliedTexel(ivec2 p)
+{
+  ivec2 q = clamp(p, ivec2(0), texSize - ivec2(1));
+  vec4 c = texelFetch(colorTex, q, 0);
+  float a = texelFetch(depthTex, q, 0).r < 1.0 ? c.a : 0.0;
+  return vec4(c.rgb * a, a);
+}
+
+void main()
+{
+  vec2 pos = texCoord * vec2(texSize); // in image pixels
+  ivec2 nearest = clamp(ivec2(floor(pos)), ivec2(0), texSize - ivec2(1));
+  float depth = texelFetch(depthTex, nearest, 0).r;
+  vec4 color = texelFetch(colorTex, nearest, 0);
+  if (color.a <= 0.0 || depth >= 1.0 || isnan(depth))
+  {
+    discard;
+  }
+  if (linearColor != 0)
+  {
+    vec2 p = pos - vec2(0.5);
+    vec2 base = floor(p);
+    vec2 f = p - base;
+    ivec2 i0 = ivec2(base);
+    vec4 c00 = premultipliedTexel(i0);
+    vec4 c10 = premultipliedTexel(i0 + ivec2(1, 0));
+    vec4 c01 = premultipliedTexel(i0 + ivec2(0, 1));
+    vec4 c11 = premultipliedTexel(i0 + ivec2(1, 1));
+    gl_FragData[0] = mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y);
+  }
+  else
+  {
+    gl_FragData[0] = vec4(color.rgb * color.a, color.a);
+  }
+  gl_FragDepth = clamp(depth, 0.0, 1.0);
+}
+)GLSL";
+}
+
+//------------------------------------------------------------------------------
+class vtkAttributedVolumeDisplay::vtkInternals
+{
+public:
+  // The window the resources below belong to. Only compared, never dereferenced: the
+  // resources register themselves with the window, which frees them when it goes away.
+  vtkOpenGLRenderWindow* Window = nullptr;
+  // The window's context creation time when the resources were made; a newer context means
+  // the old GL objects are gone.
+  vtkMTimeType ContextTime = 0;
+  vtkSmartPointer<vtkTextureObject> Color;
+  vtkSmartPointer<vtkTextureObject> Depth;
+  std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+
+  void Release()
+  {
+    // Each of these pushes the context of the window it is registered with (if any).
+    this->Quad.reset();
+    if (this->Color)
+    {
+      this->Color->ReleaseGraphicsResources(this->Window);
+    }
+    if (this->Depth)
+    {
+      this->Depth->ReleaseGraphicsResources(this->Window);
+    }
+    this->Color = nullptr;
+    this->Depth = nullptr;
+    this->Window = nullptr;
+    this->ContextTime = 0;
+  }
+
+  void Prepare(vtkOpenGLRenderWindow* win)
+  {
+    if (this->Window != win || win->GetContextCreationTime() > this->ContextTime)
+    {
+      this->Release();
+    }
+    this->Window = win;
+    this->ContextTime = win->GetContextCreationTime();
+    for (vtkSmartPointer<vtkTextureObject>* tex : { &this->Color, &this->Depth })
+    {
+      if (!*tex)
+      {
+        *tex = vtkSmartPointer<vtkTextureObject>::New();
+        (*tex)->SetMinificationFilter(vtkTextureObject::Nearest);
+        (*tex)->SetMagnificationFilter(vtkTextureObject::Nearest);
+        (*tex)->SetWrapS(vtkTextureObject::ClampToEdge);
+        (*tex)->SetWrapT(vtkTextureObject::ClampToEdge);
+      }
+      (*tex)->SetContext(win);
+    }
+  }
+
+  // Uploads an image into the texture. The texture object (and its GL name and parameters)
+  // lives as long as the context; each upload re-specifies the level-0 image with
+  // Create2DFromRaw. A glTexSubImage2D path for an unchanged size was measured to make no
+  // difference on Mesa llvmpipe (0.4 ms for 1024x768 RGBA + R32F), and it would need the module
+  // to link libOpenGL directly (VTK::glew does not provide GL 1.1 entry points), so every GL
+  // call here goes through VTK.
+  static bool Upload(vtkTextureObject* tex,
+    int w,
+    int h,
+    int comps,
+    int vtktype,
+    unsigned int internalFormat,
+    unsigned int format,
+    const void* data)
+  {
+    // SetContext() resets the formats, so state them every time.
+    tex->SetInternalFormat(internalFormat);
+    tex->SetFormat(format);
+    return tex->Create2DFromRaw(w, h, comps, vtktype, const_cast<void*>(data));
+  }
+};
+
+//------------------------------------------------------------------------------
+vtkStandardNewMacro(vtkAttributedVolumeDisplay);
+
+//------------------------------------------------------------------------------
+vtkAttributedVolumeDisplay::vtkAttributedVolumeDisplay()
+  : Internals(new vtkInternals)
+{
+}
+
+//------------------------------------------------------------------------------
+vtkAttributedVolumeDisplay::~vtkAttributedVolumeDisplay()
+{
+  this->Internals->Release();
+}
+
+//------------------------------------------------------------------------------
+bool vtkAttributedVolumeDisplay::ReadDepth(vtkRenderer* ren,
+  std::vector<float>& depth,
+  int& width,
+  int& height)
+{
+  depth.clear();
+  width = height = 0;
+  vtkOpenGLRenderWindow* win =
+    ren ? vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow()) : nullptr;
+  if (!win)
+  {
+    return false;
+  }
+  int w = 0, h = 0, x0 = 0, y0 = 0;
+  ren->GetTiledSizeAndOrigin(&w, &h, &x0, &y0);
+  if (w <= 0 || h <= 0)
+  {
+    return false;
+  }
+
+  std::vector<float> z(static_cast<size_t>(w) * static_cast<size_t>(h));
+  int ok = VTK_ERROR;
+  {
+    // GetZbufferData reads the window's render framebuffer (resolving MSAA through a depth
+    // blit) but leaves the scissor test disabled and the pack alignment at 1: restore both.
+    win->MakeCurrent();
+    vtkOpenGLState* ostate = win->GetState();
+    vtkOpenGLState::ScopedglEnableDisable scissorSaver(ostate, GL_SCISSOR_TEST);
+    int packAlignment = 4;
+    ostate->vtkglGetIntegerv(GL_PACK_ALIGNMENT, &packAlignment);
+    ok = win->GetZbufferData(x0, y0, x0 + w - 1, y0 + h - 1, z.data());
+    ostate->vtkglPixelStorei(GL_PACK_ALIGNMENT, packAlignment);
+  }
+  if (ok != VTK_OK)
+  {
+    vtkErrorMacro("Reading the depth buffer failed.");
+    return false;
+  }
+  depth.swap(z);
+  width = w;
+  height = h;
+  return true;
+}
+
+//------------------------------------------------------------------------------
+void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
+  const unsigned char* rgba,
+  const float* depth,
+  int width,
+  int height)
+{
+  if (!ren || !rgba || !depth || width <= 0 || height <= 0)
+  {
+    return;
+  }
+  vtkRenderWindow* rw = ren->GetRenderWindow();
+  vtkOpenGLRenderWindow* win = vtkOpenGLRenderWindow::SafeDownCast(rw);
+  if (!win)
+  {
+    if (rw)
+    {
+      vtkErrorMacro("Draw needs an OpenGL render window, not a " << rw->GetClassName() << ".");
+    }
+    return;
+  }
+  int vpw = 0, vph = 0, vpx = 0, vpy = 0;
+  ren->GetTiledSizeAndOrigin(&vpw, &vph, &vpx, &vpy);
+  if (vpw <= 0 || vph <= 0)
+  {
+    return;
+  }
+  int maxSize = 0;
+  win->GetState()->vtkglGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+  if (maxSize > 0 && (width > maxSize || height > maxSize))
+  {
+    vtkErrorMacro(
+      "Image " << width << "x" << height << " exceeds the maximum texture size " << maxSize << ".");
+    return;
+  }
+
+  win->MakeCurrent();
+  vtkInternals& in = *this->Internals;
+  in.Prepare(win);
+  vtkOpenGLState* ostate = win->GetState();
+
+  // Textures.
+  {
+    // Rows are tightly packed; restore the caller's unpack state afterwards.
+    int unpackAlignment = 4, unpackRowLength = 0;
+    ostate->vtkglGetIntegerv(GL_UNPACK_ALIGNMENT, &unpackAlignment);
+    ostate->vtkglGetIntegerv(GL_UNPACK_ROW_LENGTH, &unpackRowLength);
+    ostate->vtkglPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    ostate->vtkglPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    vtkOpenGLState::ScopedglActiveTexture activeTextureSaver(ostate);
+    bool ok =
+      vtkInternals::Upload(in.Color, width, height, 4, VTK_UNSIGNED_CHAR, GL_RGBA8, GL_RGBA, rgba);
+    ok = ok && vtkInternals::Upload(in.Depth, width, height, 1, VTK_FLOAT, GL_R32F, GL_RED, depth);
+    ostate->vtkglPixelStorei(GL_UNPACK_ALIGNMENT, unpackAlignment);
+    ostate->vtkglPixelStorei(GL_UNPACK_ROW_LENGTH, unpackRowLength);
+    if (!ok)
+    {
+      vtkErrorMacro("Uploading the " << width << "x" << height << " image failed.");
+      return;
+    }
+  }
+
+  // Shader quad.
+  if (!in.Quad)
+  {
+    in.Quad.reset(new vtkOpenGLQuadHelper(win, nullptr, avolDisplayFS, nullptr));
+  }
+  else
+  {
+    win->GetShaderCache()->ReadyShaderProgram(in.Quad->Program);
+  }
+  if (!in.Quad->Program || !in.Quad->Program->GetCompiled())
+  {
+    vtkErrorMacro("The display shader failed to compile.");
+    in.Quad.reset();
+    return;
+  }
+
+  // State: everything changed here is restored when the savers go out of scope. The scissor
+  // box is left as the renderer set it (its viewport, or a narrower vtkCamera scissor rect).
+  vtkOpenGLState::ScopedglViewport viewportSaver(ostate);
+  vtkOpenGLState::ScopedglEnableDisable depthTestSaver(ostate, GL_DEPTH_TEST);
+  vtkOpenGLState::ScopedglEnableDisable blendSaver(ostate, GL_BLEND);
+  vtkOpenGLState::ScopedglEnableDisable cullSaver(ostate, GL_CULL_FACE);
+  vtkOpenGLState::ScopedglDepthFunc depthFuncSaver(ostate);
+  vtkOpenGLState::ScopedglDepthMask depthMaskSaver(ostate);
+  vtkOpenGLState::ScopedglBlendFuncSeparate blendFuncSaver(ostate);
+  vtkOpenGLState::ScopedglActiveTexture activeTextureSaver(ostate);
+
+  ostate->vtkglViewport(vpx, vpy, vpw, vph);
+  ostate->vtkglEnable(GL_DEPTH_TEST);
+  ostate->vtkglDepthFunc(GL_LEQUAL);
+  ostate->vtkglDepthMask(GL_TRUE);
+  ostate->vtkglDisable(GL_CULL_FACE);
+  ostate->vtkglEnable(GL_BLEND);
+  ostate->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+
+  in.Color->Activate();
+  in.Depth->Activate();
+  vtkShaderProgram* prog = in.Quad->Program;
+  prog->SetUniformi("colorTex", in.Color->GetTextureUnit());
+  prog->SetUniformi("depthTex", in.Depth->GetTextureUnit());
+  const int texSize[2] = { width, height };
+  prog->SetUniform2i("texSize", texSize);
+  const bool resampled = width != vpw || height != vph;
+  prog->SetUniformi("linearColor", (this->LinearInterpolation && resampled) ? 1 : 0);
+
+  in.Quad->Render();
+
+  in.Depth->Deactivate();
+  in.Color->Deactivate();
+}
+
+//------------------------------------------------------------------------------
+void vtkAttributedVolumeDisplay::ReleaseGraphicsResources(vtkWindow*)
+{
+  this->Internals->Release();
+}
+
+//------------------------------------------------------------------------------
+void vtkAttributedVolumeDisplay::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "LinearInterpolation: " << (this->LinearInterpolation ? "On" : "Off") << "\n";
+  const vtkInternals& in = *this->Internals;
+  os << indent << "Texture size: " << (in.Color ? static_cast<int>(in.Color->GetWidth()) : 0) << "x"
+     << (in.Color ? static_cast<int>(in.Color->GetHeight()) : 0) << "\n";
+}

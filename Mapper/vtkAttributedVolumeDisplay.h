@@ -1,0 +1,110 @@
+/**
+ * @class   vtkAttributedVolumeDisplay
+ * @brief   Private helper: reads the renderer's depth buffer and composites a CPU-rendered RGBA
+ *          image with per-pixel depth into an OpenGL render window.
+ *
+ * vtkAttributedVolumeMapper casts its rays on the CPU. This class is its only contact with
+ * OpenGL:
+ *
+ * - ReadDepth() reads the z-buffer over the renderer's (tiled) viewport, so that rays can stop
+ *   at opaque geometry. Call it from vtkVolumeMapper::Render(), i.e. from the renderer's
+ *   volumetric pass, which in VTK 9.1 runs after the opaque (and translucent) polygonal passes.
+ * - Draw() uploads the RGBA image (straight alpha) and its window depth as two textures and
+ *   draws one quad over the viewport whose fragment shader writes the premultiplied colour and
+ *   gl_FragDepth. Depth test (GL_LEQUAL) and depth writes are on, so the result intermixes
+ *   per pixel with opaque geometry in front of and behind the volume, and later geometry
+ *   (e.g. a second volume) sees the volume's depth. Pixels with alpha 0 or depth >= 1 are
+ *   discarded and leave the framebuffer untouched.
+ *
+ * Every piece of GL state changed goes through vtkOpenGLState and is restored before returning;
+ * the module makes no GL call of its own (only VTK's), so it needs no direct link to libOpenGL.
+ * The two textures, their GL names and the shader quad live as long as the context; each Draw()
+ * only re-specifies the texture images (any size: a resized viewport or a reduced-resolution
+ * image needs nothing special). Graphics resources follow the window: they are rebuilt after the
+ * window's context was re-created (vtkOpenGLRenderWindow::GetContextCreationTime(), e.g. after
+ * Finalize()) or when Draw() is called for a different window, and freed by
+ * ReleaseGraphicsResources().
+ *
+ * Pitfalls worth knowing (VTK 9.1):
+ * - ReadDepth() uses vtkOpenGLRenderWindow::GetZbufferData, which always reads the window's
+ *   render framebuffer (resolving MSAA by a depth blit), not whatever FBO is bound: right for
+ *   the standard vtkOpenGLRenderer path, wrong inside render passes that draw into their own FBO.
+ * - Translucent polygonal geometry is drawn before volumes and writes no depth, so the volume is
+ *   composited over it (as with every VTK volume mapper, unless depth peeling for volumes is on).
+ *
+ * Private to the AttributedVolume module (not installed, not wrapped).
+ */
+
+#ifndef vtkAttributedVolumeDisplay_h
+#define vtkAttributedVolumeDisplay_h
+
+#include "vtkAttributedVolumeModule.h" // For export macro
+#include "vtkObject.h"
+
+#include <memory> // For std::unique_ptr
+#include <vector> // For std::vector
+
+class vtkRenderer;
+class vtkWindow;
+
+class VTKATTRIBUTEDVOLUME_EXPORT vtkAttributedVolumeDisplay : public vtkObject
+{
+public:
+  static vtkAttributedVolumeDisplay* New();
+  vtkTypeMacro(vtkAttributedVolumeDisplay, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /**
+   * Reads the depth buffer over the renderer's viewport (call before drawing the volume, after
+   * opaque geometry): width*height floats in [0,1], row-major from the bottom row, like
+   * vtkRenderWindow::GetZbufferData. width/height are the renderer's tiled viewport size in
+   * pixels. Returns false (and leaves depth empty, width = height = 0) if the renderer has no
+   * OpenGL window, an empty viewport, or the read fails.
+   */
+  bool ReadDepth(vtkRenderer* ren, std::vector<float>& depth, int& width, int& height);
+
+  /**
+   * Draws an RGBA image (straight, non-premultiplied alpha; width*height*4 bytes, bottom row
+   * first) with a per-pixel window depth (width*height floats in [0,1]; 1.0 or alpha == 0 means
+   * "no surface": the fragment is discarded) as one quad over the renderer's whole viewport.
+   * An image smaller (or larger) than the viewport is scaled to it; colour with nearest or
+   * bilinear filtering (see LinearInterpolation), depth and the discard decision always from
+   * the nearest image pixel (a NaN depth is discarded too, depths below 0 are clamped). Call
+   * it while the renderer is being rendered (from a mapper's Render()): it draws into the
+   * framebuffer currently bound for drawing, after making the window's context current.
+   */
+  void Draw(vtkRenderer* ren, const unsigned char* rgba, const float* depth, int width, int height);
+
+  /**
+   * Frees the textures and the shader quad (call from the mapper's ReleaseGraphicsResources).
+   */
+  void ReleaseGraphicsResources(vtkWindow* win);
+
+  ///@{
+  /**
+   * How colour is scaled up when the image is smaller than the viewport: bilinear
+   * interpolation of premultiplied colour (true, default; no dark fringes at silhouettes;
+   * pixels without a surface count as transparent) or nearest pixel (false). Depth is always taken
+   * from the nearest pixel. When the image size equals the viewport size the image is copied 1:1
+   * either way.
+   */
+  vtkSetMacro(LinearInterpolation, bool);
+  vtkGetMacro(LinearInterpolation, bool);
+  vtkBooleanMacro(LinearInterpolation, bool);
+  ///@}
+
+protected:
+  vtkAttributedVolumeDisplay();
+  ~vtkAttributedVolumeDisplay() override;
+
+  bool LinearInterpolation = true;
+
+private:
+  vtkAttributedVolumeDisplay(const vtkAttributedVolumeDisplay&) = delete;
+  void operator=(const vtkAttributedVolumeDisplay&) = delete;
+
+  class vtkInternals;
+  std::unique_ptr<vtkInternals> Internals;
+};
+
+#endif

@@ -1,0 +1,128 @@
+// The volume and opaque polygonal geometry hide each other correctly in both directions: a
+// polygonal probe (a cylinder) pierces a labelled sphere, a plane stands behind it. Checks the
+// z-buffer numbers and a regression image:
+//  - where the probe is in front of the sphere, the probe's depth stays;
+//  - where the sphere is in front of the plane, the sphere's depth is written;
+//  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path).
+#include "vtkAnalyticPhantomSource.h"
+#include "vtkAttributedObjectTable.h"
+#include "vtkAttributedVolumeMapper.h"
+
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkCylinderSource.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPlaneSource.h"
+#include "vtkPointData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRegressionTestImage.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
+{
+  vtkNew<vtkAnalyticPhantomSource> src;
+  src->SetDimensions(40, 40, 40);
+  src->SetPresetToSphere(12);
+  src->Update();
+  double c[3];
+  src->GetOutput()->GetCenter(c);
+  vtkNew<vtkAttributedObjectTable> table;
+  table->SetObject(1, "sphere", 100, 255, 0.9, 0.85, 0.6);
+  vtkNew<vtkAttributedVolumeMapper> mapper;
+  mapper->SetInputConnection(src->GetOutputPort());
+  mapper->SetObjectTable(table);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+
+  // A slanted probe: its left end pokes out of the sphere's front, its right end is inside.
+  vtkNew<vtkCylinderSource> cyl;
+  cyl->SetRadius(3);
+  cyl->SetHeight(44);
+  cyl->SetResolution(32);
+  cyl->SetCenter(0, 0, 0);
+  vtkNew<vtkPolyDataMapper> cm;
+  cm->SetInputConnection(cyl->GetOutputPort());
+  vtkNew<vtkActor> probe;
+  probe->SetMapper(cm);
+  probe->SetPosition(c[0], c[1] + 6, c[2]);
+  probe->RotateZ(75); // the cylinder's axis is y: turn it toward x, slanted toward the camera
+  probe->GetProperty()->SetColor(0.2, 0.5, 0.95);
+  // A plane behind the sphere (the camera looks along -y).
+  vtkNew<vtkPlaneSource> plane;
+  plane->SetOrigin(c[0] - 30, c[1] - 20, c[2] - 30);
+  plane->SetPoint1(c[0] + 30, c[1] - 20, c[2] - 30);
+  plane->SetPoint2(c[0] - 30, c[1] - 20, c[2] + 30);
+  vtkNew<vtkPolyDataMapper> pm;
+  pm->SetInputConnection(plane->GetOutputPort());
+  vtkNew<vtkActor> wall;
+  wall->SetMapper(pm);
+  wall->GetProperty()->SetColor(0.4, 0.8, 0.4);
+
+  vtkNew<vtkRenderer> ren;
+  ren->SetBackground(0.1, 0.1, 0.15);
+  ren->AddActor(probe);
+  ren->AddActor(wall);
+  ren->AddVolume(vol);
+  vtkCamera* cam = ren->GetActiveCamera();
+  cam->SetFocalPoint(c);
+  cam->SetPosition(c[0] + 10, c[1] + 90, c[2] + 25);
+  cam->SetViewUp(0, 0, 1);
+  cam->SetViewAngle(30);
+  ren->ResetCameraClippingRange();
+  vtkNew<vtkRenderWindow> win;
+  win->SetSize(300, 300);
+  win->SetMultiSamples(0);
+  win->AddRenderer(ren);
+  win->Render();
+
+  bool ok = true;
+  // Reference depths: the volume alone (headless), the scene without the volume.
+  vtkNew<vtkImageData> alone;
+  mapper->RenderToImage(ren, vol, 300, 300, alone);
+  const float* volumeDepth =
+    vtkFloatArray::SafeDownCast(alone->GetPointData()->GetArray("Depth"))->GetPointer(0);
+  std::vector<float> scene(300 * 300);
+  win->GetZbufferData(0, 0, 299, 299, scene.data());
+  vol->VisibilityOff();
+  win->Render();
+  std::vector<float> geometry(300 * 300);
+  win->GetZbufferData(0, 0, 299, 299, geometry.data());
+  vol->VisibilityOn();
+  win->Render();
+
+  int inFront = 0, behind = 0, mismatches = 0;
+  for (int p = 0; p < 300 * 300; ++p)
+  {
+    const float v = volumeDepth[p], g = geometry[p], s = scene[p];
+    if (v >= 1.f)
+    {
+      mismatches += std::fabs(s - g) > 1e-6f; // no volume surface: the geometry's depth
+      continue;
+    }
+    if (v < g - 1e-4f)
+    {
+      ++inFront; // the sphere hides the wall (or the probe): its depth is written
+      mismatches += std::fabs(s - v) > 2e-5f;
+    }
+    else if (g < v - 1e-4f)
+    {
+      ++behind; // the probe in front of the sphere: the probe's depth stays
+      mismatches += std::fabs(s - g) > 1e-6f;
+    }
+  }
+  std::printf("sphere in front: %d pixels, geometry in front: %d pixels, depth mismatches: %d\n",
+    inFront, behind, mismatches);
+  ok &= inFront > 5000 && behind > 500 && mismatches < 20;
+  const int result = vtkRegressionTestImageThreshold(win, 0.05);
+  return ok && result == vtkRegressionTester::PASSED ? EXIT_SUCCESS : EXIT_FAILURE;
+}
