@@ -3,7 +3,8 @@
 set(classes
   vtkAttributedObjectTable
   vtkAttributedVolumeMapper
-  ../Filters/vtkAnalyticPhantomSource)
+  ../Filters/vtkAnalyticPhantomSource
+  ../Filters/vtkAttributedObjectTableReader)
 
 set(private_classes
   vtkAttributedVolumeDisplay)

@@ -11,3 +11,4 @@ endfunction ()
 
 include("${CMAKE_CURRENT_SOURCE_DIR}/PhantomTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/KernelTests.cmake" OPTIONAL)
+include("${CMAKE_CURRENT_SOURCE_DIR}/StabilityTests.cmake" OPTIONAL)

@@ -4,6 +4,8 @@ set(avol_tests)
 include("${CMAKE_CURRENT_SOURCE_DIR}/PhantomTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/DisplayTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/MapperTests.cmake" OPTIONAL)
+include("${CMAKE_CURRENT_SOURCE_DIR}/ReaderTests.cmake" OPTIONAL)
+include("${CMAKE_CURRENT_SOURCE_DIR}/StabilityTests.cmake" OPTIONAL)
 
 if (avol_tests)
   # Mesa's llvmpipe raises floating-point exceptions while creating a context: keep them off
