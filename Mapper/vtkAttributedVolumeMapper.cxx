@@ -18,6 +18,8 @@
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkPlane.h"
+#include "vtkPlaneCollection.h"
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -193,6 +195,7 @@ vtkAttributedVolumeMapper::~vtkAttributedVolumeMapper()
   this->SetObjectTable(nullptr);
   this->SetLabelArrayName(nullptr);
   this->SetGrayArrayName(nullptr);
+  this->SetColorArrayName(nullptr);
 }
 
 int vtkAttributedVolumeMapper::FillInputPortInformation(int port, vtkInformation* info)
@@ -354,6 +357,29 @@ std::string FrameBuilder::Arrays(
   gv.Range[1] = range[1];
   frame.NumberOfVolumes = 1;
 
+  frame.ColorData = nullptr;
+  frame.ColorComponents = 0;
+  if (const char* cname = m->GetColorArrayName())
+  {
+    vtkDataArray* rgb = image->GetPointData()->GetArray(cname);
+    if (!rgb)
+    {
+      return std::string("the input has no colour point array named \"") + cname + "\"";
+    }
+    const int nc = rgb->GetNumberOfComponents();
+    if (rgb->GetDataType() != VTK_UNSIGNED_CHAR || (nc != 3 && nc != 4) || rgb->GetNumberOfTuples() != n ||
+      !rgb->HasStandardMemoryLayout())
+    {
+      return std::string("the colour array \"") + cname +
+        "\" must be unsigned char RGB or RGBA with one tuple per point";
+    }
+    frame.ColorData = static_cast<const unsigned char*>(rgb->GetVoidPointer(0));
+    frame.ColorComponents = nc;
+    frame.ColorInc[0] = nc;
+    frame.ColorInc[1] = avol::index_t(nc) * dims[0];
+    frame.ColorInc[2] = avol::index_t(nc) * dims[0] * dims[1];
+  }
+
   avol::LabelView& lv = frame.Labels;
   InPlaceLabel(this->Impl.Labels.Read->GetDataType(), lv.Type);
   SetView(this->Impl.Labels, dims, lv.Data, lv.Dims, lv.Inc);
@@ -388,6 +414,9 @@ void FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     d.Color = avol::vec3(float(c[0] * k), float(c[1] * k), float(c[2] * k));
     l->GetSpecularColor(c);
     d.SpecularColor = avol::vec3(float(c[0] * k), float(c[1] * k), float(c[2] * k));
+    d.ConeAngle = l->GetConeAngle();
+    d.Exponent = l->GetExponent();
+    l->GetAttenuationValues(d.Attenuation);
     frame.Lights.push_back(d);
   }
   if (frame.Lights.empty() && ren->GetAutomaticLightCreation())
@@ -518,6 +547,37 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   s.MaxRefinementSteps = m->GetMaximumRefinementSteps();
   s.ReferenceKernel = m->GetUseReferenceKernel() != 0;
   s.EmptySpaceSkipping = m->GetEmptySpaceSkipping() != 0;
+  s.Shadows = m->GetShadows() != 0;
+  s.ColorDepth = m->GetColorDepth();
+  s.ProfileStages = m->GetStageTiming() != 0;
+
+  // Clipping planes (world) and cropping (data coordinates, i.e. before the vtkVolume matrix).
+  frame.ClippingPlanes.clear();
+  if (vtkPlaneCollection* planes = m->GetClippingPlanes())
+  {
+    vtkCollectionSimpleIterator pit;
+    planes->InitTraversal(pit);
+    while (vtkPlane* plane = planes->GetNextPlane(pit))
+    {
+      double n[3], o[3];
+      plane->GetNormal(n);
+      plane->GetOrigin(o);
+      // vtkPlane's transform, if any, maps plane coordinates to world.
+      avol::ClipPlane cp;
+      cp.Normal = avol::dvec3(n[0], n[1], n[2]);
+      if (!(glm::length(cp.Normal) > 0))
+      {
+        return "a clipping plane has a zero normal";
+      }
+      cp.Normal = glm::normalize(cp.Normal);
+      cp.Offset = -glm::dot(cp.Normal, avol::dvec3(o[0], o[1], o[2]));
+      frame.ClippingPlanes.push_back(cp);
+    }
+  }
+  frame.Cropping = m->GetCropping() != 0;
+  m->GetCroppingRegionPlanes(frame.CroppingPlanes);
+  frame.CroppingRegionFlags = m->GetCroppingRegionFlags();
+  frame.WorldToData = glm::inverse(ToGlm(vol->GetMatrix()));
 
   // Smallest voxel edge in world units.
   double voxel = std::numeric_limits<double>::infinity();
@@ -803,6 +863,50 @@ vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfZeroGradients() const
 {
   return this->Impl->Stats.ZeroGradients;
 }
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfShadowRays() const
+{
+  return this->Impl->Stats.ShadowRays;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfShadowSamples() const
+{
+  return this->Impl->Stats.ShadowSamples;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfColorFetches() const
+{
+  return this->Impl->Stats.ColorFetches;
+}
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfClippedRays() const
+{
+  return this->Impl->Stats.ClippedRays;
+}
+
+double vtkAttributedVolumeMapper::GetLastStageFraction(int stage) const
+{
+  const avol::Statistics& st = this->Impl->Stats;
+  if (stage < 0 || stage >= NUMBER_OF_STAGES || st.ProfiledRays == 0)
+  {
+    return -1;
+  }
+  double total = 0;
+  for (int k = 0; k < NUMBER_OF_STAGES; ++k)
+  {
+    total += double(st.StageCycles[k]);
+  }
+  return total > 0 ? double(st.StageCycles[stage]) / total : -1;
+}
+
+double vtkAttributedVolumeMapper::GetLastStageTime(int stage) const
+{
+  const double f = this->GetLastStageFraction(stage);
+  return f < 0 ? -1 : f * this->LastRenderTime;
+}
+
+const char* vtkAttributedVolumeMapper::GetStageName(int stage)
+{
+  static const char* names[NUMBER_OF_STAGES] = { "ray traversal", "attribute determination",
+    "interpolation", "gradient", "surface location", "shading", "shadows" };
+  return stage >= 0 && stage < NUMBER_OF_STAGES ? names[stage] : "";
+}
 const char* vtkAttributedVolumeMapper::GetLastKernelName() const
 {
   return this->Impl->Caster.GetKernelName();
@@ -838,6 +942,10 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "EmptySpaceSkipping: " << this->EmptySpaceSkipping << "\n";
   os << indent << "UseReferenceKernel: " << this->UseReferenceKernel << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "Shadows: " << this->Shadows << "\n";
+  os << indent << "ColorArrayName: " << (this->ColorArrayName ? this->ColorArrayName : "(none)") << "\n";
+  os << indent << "ColorDepth: " << this->ColorDepth << "\n";
+  os << indent << "StageTiming: " << this->StageTiming << "\n";
   os << indent << "LastKernel: " << this->GetLastKernelName() << "\n";
   os << indent << "LastRenderTime: " << this->LastRenderTime << "\n";
 }

@@ -28,6 +28,10 @@
  * RenderToImage() renders without OpenGL into a vtkImageData with the point arrays "Color",
  * "Position", "Normal", "Label" and "Depth".
  *
+ * The renderer's lights (directional, positional, spot, with attenuation) shade the surfaces,
+ * optionally with shadows. The mapper's clipping planes and vtkVolumeMapper's cropping regions
+ * cut the volume; cut faces show the objects' colours, shaded with the cutting plane's normal.
+ *
  * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
  * the number of threads. Progress events are sent during a frame and
  * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it.
@@ -187,6 +191,56 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   ///@}
 
+  ///@{
+  /**
+   * Shadows (paper fig. 7, 10): a shadow ray from every surface point toward each light through
+   * the labelled volume, with the same reclassification; drawn objects in the way block the
+   * light by their opacity. Off by default (one ray per light per pixel).
+   */
+  vtkSetMacro(Shadows, vtkTypeBool);
+  vtkGetMacro(Shadows, vtkTypeBool);
+  vtkBooleanMacro(Shadows, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
+   * Surface colour from an RGB(A) unsigned char point array of the input (paper §2.5.1, fig. 6,
+   * 13): when set, each surface point takes its colour from this array, interpolated
+   * ColorDepth voxels underneath the surface along the normal (0: at the boundary, which mixes
+   * in the neighbour's colour; the paper used 1-2). nullptr (default): the object table's colours.
+   */
+  vtkSetStringMacro(ColorArrayName);
+  vtkGetStringMacro(ColorArrayName);
+  vtkSetClampMacro(ColorDepth, double, 0.0, 16.0);
+  vtkGetMacro(ColorDepth, double);
+  ///@}
+
+  ///@{
+  /**
+   * Measure the time of each stage of the ray casting (paper §3.3) on one ray in 16; read it
+   * with GetLastStageFraction. Off by default.
+   */
+  vtkSetMacro(StageTiming, vtkTypeBool);
+  vtkGetMacro(StageTiming, vtkTypeBool);
+  vtkBooleanMacro(StageTiming, vtkTypeBool);
+  enum Stages
+  {
+    STAGE_TRAVERSAL = 0,
+    STAGE_ATTRIBUTES,
+    STAGE_INTERPOLATION,
+    STAGE_GRADIENT,
+    STAGE_SURFACE,
+    STAGE_SHADING,
+    STAGE_SHADOWS,
+    NUMBER_OF_STAGES
+  };
+  /// Share of the last frame's ray-casting time spent in a stage (0..1), -1 if not measured.
+  double GetLastStageFraction(int stage) const;
+  /// The same as seconds of the last frame (fraction x LastRenderTime), -1 if not measured.
+  double GetLastStageTime(int stage) const;
+  static const char* GetStageName(int stage);
+  ///@}
+
   /**
    * Renders the volume as seen by the renderer's active camera and lights into `output`, an
    * image of width x height pixels, without OpenGL. Pixel (i, j) is the ray through that pixel's
@@ -210,6 +264,10 @@ public:
   vtkTypeUInt64 GetLastNumberOfSkippedCells() const;
   vtkTypeUInt64 GetLastNumberOfUnbracketedRoots() const;
   vtkTypeUInt64 GetLastNumberOfZeroGradients() const;
+  vtkTypeUInt64 GetLastNumberOfShadowRays() const;
+  vtkTypeUInt64 GetLastNumberOfShadowSamples() const;
+  vtkTypeUInt64 GetLastNumberOfColorFetches() const;
+  vtkTypeUInt64 GetLastNumberOfClippedRays() const;
   /// Wall time of the last frame's ray casting, seconds.
   vtkGetMacro(LastRenderTime, double);
   /// The kernel the last frame ran (e.g. "Reclassify<Trilinear>").
@@ -248,6 +306,10 @@ protected:
   vtkTypeBool UseReferenceKernel = 0;
   int NumberOfThreads = 0;
   double LastRenderTime = 0;
+  vtkTypeBool Shadows = 0;
+  char* ColorArrayName = nullptr;
+  double ColorDepth = 1.0;
+  vtkTypeBool StageTiming = 0;
 
 private:
   vtkAttributedVolumeMapper(const vtkAttributedVolumeMapper&) = delete;

@@ -1,6 +1,7 @@
 # avolcore: the ray caster of AttributedVolume in plain C++17 + GLM. No VTK type appears here;
 # Testing/Core unit-tests it without VTK.
-set(sources avolMacroCells.cxx avolRayCaster.cxx avolPhantom.cxx)
+set(sources avolMacroCells.cxx avolRayCaster.cxx avolPhantom.cxx
+  avolKernelsUInt8.cxx avolKernelsInt16.cxx avolKernelsUInt16.cxx avolKernelsFloat32.cxx)
 # BRING-UP: only the sources already written.
 set(_all ${sources})
 set(sources)

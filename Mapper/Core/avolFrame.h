@@ -83,12 +83,27 @@ struct ObjectDesc
 struct LightDesc
 {
   /// Directional lights: Direction is the unit vector from the surface toward the light.
-  /// Positional lights: Position is the light's world position.
+  /// Positional lights: Position is the light's world position and Direction the unit vector
+  /// from the focal point toward the light (the spot axis, reversed).
   bool Positional = false;
   dvec3 Position{ 0, 0, 1 };
   dvec3 Direction{ 0, 0, 1 };
   vec3 Color{ 1, 1, 1 }; // diffuse colour × intensity
   vec3 SpecularColor{ 1, 1, 1 };
+  /// Positional lights: a spot when ConeAngle < 90 degrees (VTK's convention), with cos^Exponent
+  /// falloff; intensity / (a0 + a1 d + a2 d^2).
+  double ConeAngle = 180;
+  double Exponent = 1;
+  double Attenuation[3] = { 1, 0, 0 };
+  /// Shadow rays toward this light (when the frame's Shadows setting is on).
+  bool CastShadows = true;
+};
+
+/// A world-space clipping plane: the side where dot(Normal, x) + Offset >= 0 is kept.
+struct ClipPlane
+{
+  dvec3 Normal{ 0, 0, 1 };
+  double Offset = 0;
 };
 
 enum class RenderMode
@@ -142,6 +157,14 @@ struct RenderSettings
   /// Skip empty macro-cells (off: every sample is evaluated; for tests).
   bool EmptySpaceSkipping = true;
   float AmbientLight = 1.f; // scales every object's ambient term
+  /// Shadow rays from every surface point toward the lights that cast shadows.
+  bool Shadows = false;
+  /// Surface colour from the colour volume (if the frame has one), fetched this far (voxels)
+  /// underneath the surface along the normal (paper §2.5.1, fig. 6).
+  double ColorDepth = 1.0;
+  /// Measure the time of each stage (paper §3.3) on one ray in ProfileStride.
+  bool ProfileStages = false;
+  int ProfileStride = 16;
 };
 
 struct CameraDesc
@@ -171,6 +194,18 @@ struct Frame
   int Width = 0, Height = 0;
   /// Optional window depth per pixel (Width*Height, bottom row first): rays end there.
   const float* DepthLimit = nullptr;
+  std::vector<ClipPlane> ClippingPlanes;
+  /// VTK cropping: planes xmin, xmax, ymin, ymax, zmin, zmax in data (physical) coordinates
+  /// and the bit mask of the 27 visible regions (bit = x + 3y + 9z, 0 = below the min plane).
+  bool Cropping = false;
+  double CroppingPlanes[6] = { 0, 0, 0, 0, 0, 0 };
+  int CroppingRegionFlags = 0;
+  /// world -> data (physical) coordinates: the inverse of the vtkVolume matrix (for cropping).
+  dmat4 WorldToData{ 1.0 };
+  /// Optional RGB(A) colour volume (unsigned char, Components 3 or 4) on the label map's grid.
+  const unsigned char* ColorData = nullptr;
+  int ColorComponents = 0;
+  index_t ColorInc[3] = { 0, 0, 0 };
   float Background[4] = { 0, 0, 0, 0 };
 };
 
@@ -198,7 +233,27 @@ struct Statistics
   std::uint64_t SkippedCells = 0;
   std::uint64_t UnbracketedRoots = 0; // refinement fell back to the sample (no sign change)
   std::uint64_t ZeroGradients = 0;    // fallback normals
+  std::uint64_t ShadowRays = 0;
+  std::uint64_t ShadowSamples = 0;
+  std::uint64_t ColorFetches = 0;
+  std::uint64_t ClippedRays = 0; // rays whose interval a clipping plane or cropping changed
+  std::uint64_t ProfiledRays = 0;
+  /// Cycles spent per stage on the profiled rays (see Stage).
+  std::uint64_t StageCycles[7] = {};
   void Add(const Statistics& o);
+};
+
+/// The stages of the paper's §3.3 breakdown, plus shadows.
+enum Stage
+{
+  StageTraversal = 0, ///< ray setup, stepping, empty-space skipping
+  StageAttributes,    ///< labels of the neighbourhood, reclassification
+  StageInterpolation, ///< gray-value interpolation
+  StageGradient,      ///< the normal at the surface point
+  StageSurface,       ///< locating the surface between two samples
+  StageShading,       ///< lights, colour volume, compositing
+  StageShadows,       ///< shadow rays
+  NumberOfStages
 };
 
 } // namespace avol

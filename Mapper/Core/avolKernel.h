@@ -1,13 +1,17 @@
-// avolKernel.h: the per-ray machinery shared by the kernels of avolRayCaster.cxx.
+// avolKernel.h: the per-ray machinery shared by the kernels of avolKernels.h: rays and their
+// segments (clipping, cropping), lights and shading, stage clocks, the pixel accumulator.
 //
-// Internal header: included by avolRayCaster.cxx (and unit tests), not installed.
+// Internal header, not installed.
 #ifndef avolKernel_h
 #define avolKernel_h
 
 #include "avolInterpolation.h"
 #include "avolRayCaster.h"
 
+#include <glm/gtc/constants.hpp>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -16,15 +20,25 @@ namespace avol
 namespace detail
 {
 
-/// A viewing ray: world origin (on the near plane) and unit direction, the same ray in index
-/// space (Dir in index units per world unit, so t is a world distance in both), and the
-/// interval [T0, T1] of it inside the volume's domain, the frustum and the depth limit.
+/// A piece of a ray that is rendered: inside the volume's domain, the frustum, the depth limit,
+/// the clipping planes and the visible cropping regions. EntryNormal is the world normal of
+/// the boundary the segment starts on, facing the viewer: the shading normal of a cut face.
+struct Segment
+{
+  double T0, T1;
+  vec3 EntryNormal;
+};
+
+/// A viewing (or shadow) ray: world origin and unit direction, the same ray in index space (Dir
+/// in index units per world unit, so t is a world distance in both), and its segments.
 struct Ray
 {
-  dvec3 WorldOrigin, WorldDir;
-  dvec3 Origin, Dir;
-  double T0 = 0, T1 = -1;
-  double WindowNdc[2];
+  static constexpr int MaxSegments = 8;
+  dvec3 WorldOrigin{ 0.0 }, WorldDir{ 0.0, 0.0, 1.0 };
+  dvec3 Origin{ 0.0 }, Dir{ 0.0, 0.0, 1.0 };
+  Segment Segments[MaxSegments];
+  int NumberOfSegments = 0;
+  bool Clipped = false; // a clipping plane or cropping changed the interval
 };
 
 inline dvec3 Unproject(const dmat4& m, double x, double y, double z)
@@ -33,9 +47,10 @@ inline dvec3 Unproject(const dmat4& m, double x, double y, double z)
   return dvec3(h) / h.w;
 }
 
-/// Clips [t0, t1] to the box lo <= origin + t*dir <= hi. Returns false if empty.
+/// Clips [t0, t1] to the box lo <= origin + t*dir <= hi. Returns false if empty. `entryAxis`
+/// (optional) receives the axis whose slab gave t0 (-1: none).
 inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const double hi[3],
-  double& t0, double& t1)
+  double& t0, double& t1, int* entryAxis = nullptr)
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -52,21 +67,144 @@ inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const 
     {
       std::swap(ta, tb);
     }
-    t0 = std::max(t0, ta);
+    if (ta > t0)
+    {
+      t0 = ta;
+      if (entryAxis)
+      {
+        *entryAxis = a;
+      }
+    }
     t1 = std::min(t1, tb);
   }
   return t0 <= t1;
 }
 
-/// Builds the ray of pixel (i, j) and clips it; T1 < T0 when it misses the volume.
+/// Fills the ray's segments for world parameters [t0, t1]: the index-space box [lo, hi], then
+/// the frame's clipping planes and cropping regions. `startNormal` shades a cut face at t0
+/// when nothing else bounds the start (the near plane: -view direction).
+inline void BuildSegments(const Frame& f, const double lo[3], const double hi[3], double t0,
+  double t1, const vec3& startNormal, Ray& r)
+{
+  r.NumberOfSegments = 0;
+  vec3 entry = startNormal;
+  int axis = -1;
+  if (!ClipToBox(r.Origin, r.Dir, lo, hi, t0, t1, &axis))
+  {
+    return;
+  }
+  if (axis >= 0)
+  {
+    // The volume's face: its world normal is the index axis' gradient direction.
+    const dvec3 n = glm::transpose(dmat3(f.WorldToIndex))[axis];
+    const dvec3 u = glm::normalize(n);
+    entry = vec3(glm::dot(u, r.WorldDir) > 0 ? -u : u);
+  }
+  const double span0 = t0, span1 = t1;
+  for (const ClipPlane& p : f.ClippingPlanes)
+  {
+    const double a = glm::dot(p.Normal, r.WorldDir), b = glm::dot(p.Normal, r.WorldOrigin) + p.Offset;
+    if (a == 0)
+    {
+      if (b < 0)
+      {
+        t1 = -1, t0 = 0; // entirely on the clipped side
+      }
+      continue;
+    }
+    const double t = -b / a;
+    if (a > 0 && t > t0)
+    {
+      t0 = t; // entering the kept side: the cut face looks against the plane's normal
+      entry = vec3(-glm::normalize(p.Normal));
+    }
+    else if (a < 0)
+    {
+      t1 = std::min(t1, t);
+    }
+  }
+  r.Clipped = t0 != span0 || t1 != span1;
+  if (!(t0 <= t1))
+  {
+    return;
+  }
+  if (!f.Cropping)
+  {
+    r.Segments[0] = Segment{ t0, t1, entry };
+    r.NumberOfSegments = 1;
+    return;
+  }
+  // Cropping: cut [t0, t1] at the six planes (in data coordinates), keep the pieces whose
+  // region is visible, merge neighbours.
+  const dvec3 o = dvec3(f.WorldToData * glm::dvec4(r.WorldOrigin, 1.0));
+  const dvec3 d = dmat3(f.WorldToData) * r.WorldDir;
+  double cuts[8];
+  int axes[8];
+  int n = 0;
+  cuts[n] = t0;
+  axes[n++] = -1;
+  for (int k = 0; k < 6; ++k)
+  {
+    const int a = k / 2;
+    if (d[a] != 0)
+    {
+      const double t = (f.CroppingPlanes[k] - o[a]) / d[a];
+      if (t > t0 && t < t1)
+      {
+        cuts[n] = t;
+        axes[n++] = a;
+      }
+    }
+  }
+  for (int i = 1; i < n; ++i) // insertion sort of at most 7 cuts
+  {
+    for (int k = i; k > 0 && cuts[k] < cuts[k - 1]; --k)
+    {
+      std::swap(cuts[k], cuts[k - 1]);
+      std::swap(axes[k], axes[k - 1]);
+    }
+  }
+  cuts[n] = t1;
+  for (int i = 0; i < n; ++i)
+  {
+    const dvec3 mid = o + 0.5 * (cuts[i] + cuts[i + 1]) * d;
+    int region = 0, scale = 1;
+    for (int a = 0; a < 3; ++a, scale *= 3)
+    {
+      region += scale * (mid[a] < f.CroppingPlanes[2 * a] ? 0 : (mid[a] > f.CroppingPlanes[2 * a + 1] ? 2 : 1));
+    }
+    if (!(f.CroppingRegionFlags & (1 << region)))
+    {
+      r.Clipped = true;
+      continue;
+    }
+    Segment& last = r.Segments[r.NumberOfSegments > 0 ? r.NumberOfSegments - 1 : 0];
+    if (r.NumberOfSegments > 0 && last.T1 == cuts[i])
+    {
+      last.T1 = cuts[i + 1];
+      continue;
+    }
+    vec3 e = entry;
+    if (axes[i] >= 0)
+    {
+      dvec3 u(0.0);
+      u[axes[i]] = 1.0;
+      u = glm::normalize(glm::transpose(dmat3(f.WorldToData)) * u);
+      e = vec3(glm::dot(u, r.WorldDir) > 0 ? -u : u);
+      r.Clipped = true;
+    }
+    r.Segments[r.NumberOfSegments++] = Segment{ cuts[i], cuts[i + 1], e };
+  }
+}
+
+/// Builds the viewing ray of pixel (i, j) and its segments inside the box [lo, hi] (index space).
 inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const double hi[3])
 {
   const Frame& f = rc.F;
   Ray r;
-  r.WindowNdc[0] = 2.0 * (i + 0.5) / f.Width - 1.0;
-  r.WindowNdc[1] = 2.0 * (j + 0.5) / f.Height - 1.0;
-  const dvec3 nearP = Unproject(f.Camera.NdcToWorld, r.WindowNdc[0], r.WindowNdc[1], -1.0);
-  const dvec3 farP = Unproject(f.Camera.NdcToWorld, r.WindowNdc[0], r.WindowNdc[1], 1.0);
+  const double x = 2.0 * (i + 0.5) / f.Width - 1.0, y = 2.0 * (j + 0.5) / f.Height - 1.0;
+  const dvec3 nearP = Unproject(f.Camera.NdcToWorld, x, y, -1.0);
+  const dvec3 farP = Unproject(f.Camera.NdcToWorld, x, y, 1.0);
   const dvec3 span = farP - nearP;
   const double len = glm::length(span);
   r.WorldOrigin = nearP;
@@ -81,18 +219,26 @@ inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const 
     const float z = f.DepthLimit[std::size_t(j) * f.Width + i];
     if (z < 1.f)
     {
-      const dvec3 stop = Unproject(f.Camera.NdcToWorld, r.WindowNdc[0], r.WindowNdc[1], 2.0 * z - 1.0);
+      const dvec3 stop = Unproject(f.Camera.NdcToWorld, x, y, 2.0 * z - 1.0);
       t1 = std::min(t1, glm::dot(stop - nearP, r.WorldDir));
     }
   }
   r.Origin = dvec3(f.WorldToIndex * glm::dvec4(nearP, 1.0));
   r.Dir = dmat3(f.WorldToIndex) * r.WorldDir;
-  double t0 = 0;
-  if (ClipToBox(r.Origin, r.Dir, lo, hi, t0, t1))
-  {
-    r.T0 = t0;
-    r.T1 = t1;
-  }
+  BuildSegments(f, lo, hi, 0.0, t1, -vec3(r.WorldDir), r);
+  return r;
+}
+
+/// A ray from a surface point toward a light, over the world interval [0, length].
+inline Ray MakeShadowRay(const Frame& f, const double lo[3], const double hi[3], const dvec3& from,
+  const dvec3& dir, double length)
+{
+  Ray r;
+  r.WorldOrigin = from;
+  r.WorldDir = dir;
+  r.Origin = dvec3(f.WorldToIndex * glm::dvec4(from, 1.0));
+  r.Dir = dmat3(f.WorldToIndex) * dir;
+  BuildSegments(f, lo, hi, 0.0, length, -vec3(dir), r);
   return r;
 }
 
@@ -104,28 +250,59 @@ inline float WindowDepth(const Frame& f, const dvec3& p)
   return float(std::min(std::max(z, 0.0), 1.0));
 }
 
-/// Phong shading with the frame's lights; n is the unit world normal facing the viewer.
-inline vec3 Shade(const RayCaster& rc, const RayCaster::Object& o, const dvec3& p, const vec3& n,
-  const dvec3& viewDir)
+/// Direction toward a light and its intensity factor at p (spot cone, attenuation).
+inline float LightAt(const LightDesc& light, const dvec3& p, dvec3& toLight, double& distance)
+{
+  if (!light.Positional)
+  {
+    toLight = light.Direction;
+    distance = std::numeric_limits<double>::infinity();
+    return 1.f;
+  }
+  const dvec3 d = light.Position - p;
+  distance = glm::length(d);
+  toLight = distance > 0 ? d / distance : light.Direction;
+  const double* k = light.Attenuation;
+  const double att = k[0] + k[1] * distance + k[2] * distance * distance;
+  double factor = att > 0 ? 1.0 / att : 1.0;
+  if (light.ConeAngle < 90)
+  {
+    // A spot: cos of the angle between the spot axis and the direction to p.
+    const double c = glm::dot(-toLight, -light.Direction);
+    const double cutoff = std::cos(light.ConeAngle * glm::pi<double>() / 180.0);
+    factor *= c < cutoff ? 0.0 : std::pow(std::max(c, 0.0), light.Exponent);
+  }
+  return float(factor);
+}
+
+/// Phong shading (VTK's model) with the frame's lights; n is the unit world normal facing the
+/// viewer, `color` the surface colour, `visibility[l]` the shadow transmittance of light l
+/// (nullptr: all lit).
+inline vec3 Shade(const RayCaster& rc, const RayCaster::Object& o, const vec3& color, const dvec3& p,
+  const vec3& n, const dvec3& viewDir, const float* visibility)
 {
   const vec3 v = -vec3(viewDir);
-  vec3 c = o.Color * (o.Ambient * rc.F.Settings.AmbientLight);
-  for (const LightDesc& light : rc.F.Lights)
+  vec3 c = color * (o.Ambient * rc.F.Settings.AmbientLight);
+  for (std::size_t i = 0; i < rc.F.Lights.size(); ++i)
   {
-    const vec3 l = light.Positional ? vec3(glm::normalize(light.Position - p)) : vec3(light.Direction);
+    const LightDesc& light = rc.F.Lights[i];
+    dvec3 toLight;
+    double distance;
+    const float k = LightAt(light, p, toLight, distance) * (visibility ? visibility[i] : 1.f);
+    const vec3 l(toLight);
     const float diffuse = glm::dot(n, l);
-    if (diffuse <= 0.f)
+    if (diffuse <= 0.f || k <= 0.f)
     {
       continue;
     }
-    c += (o.Diffuse * diffuse) * o.Color * light.Color;
+    c += (k * o.Diffuse * diffuse) * color * light.Color;
     if (o.Specular > 0.f)
     {
       const vec3 r = 2.f * diffuse * n - l;
       const float rv = glm::dot(r, v);
       if (rv > 0.f)
       {
-        c += (o.Specular * std::pow(rv, o.SpecularPower)) * light.SpecularColor;
+        c += (k * o.Specular * std::pow(rv, o.SpecularPower)) * light.SpecularColor;
       }
     }
   }
@@ -151,6 +328,62 @@ inline bool WorldNormal(const RayCaster& rc, const vec3& grad, const dvec3& view
   return true;
 }
 
+/// Stage clocks for the §3.3 breakdown. NoClock compiles to nothing; CycleClock charges the
+/// time between two switches to the stage that was running.
+struct NoClock
+{
+  int Switch(int) { return 0; }
+  void Flush(Statistics&) {}
+};
+
+struct CycleClock
+{
+  int Current = StageTraversal;
+  std::uint64_t Last = Now();
+  std::uint64_t Cycles[NumberOfStages] = {};
+  static std::uint64_t Now()
+  {
+#if defined(__x86_64__) || defined(__i386__)
+    return __builtin_ia32_rdtsc();
+#else
+    return std::uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+  }
+  /// Starts `stage`; returns the stage that was running (to switch back to).
+  int Switch(int stage)
+  {
+    const std::uint64_t now = Now();
+    this->Cycles[this->Current] += now - this->Last;
+    this->Last = now;
+    const int previous = this->Current;
+    this->Current = stage;
+    return previous;
+  }
+  void Flush(Statistics& st)
+  {
+    this->Switch(this->Current);
+    for (int k = 0; k < NumberOfStages; ++k)
+    {
+      st.StageCycles[k] += this->Cycles[k];
+    }
+    ++st.ProfiledRays;
+  }
+};
+
+/// Charges a scope to a stage, then returns to the stage that ran before.
+template <class Clock>
+struct StageScope
+{
+  Clock& C;
+  int Previous;
+  StageScope(Clock& c, int stage)
+    : C(c)
+    , Previous(c.Switch(stage))
+  {
+  }
+  ~StageScope() { this->C.Switch(this->Previous); }
+};
+
 /// Front-to-back accumulation of one pixel, plus the first surface's attributes.
 struct PixelResult
 {
@@ -163,10 +396,10 @@ struct PixelResult
   float Depth = 1.f;
 
   /// Adds a surface; returns true when the pixel is opaque (the ray may stop).
-  bool Add(const RayCaster& rc, const RayCaster::Object& o, const dvec3& p, const vec3& n,
-    const Ray& ray)
+  bool Add(const RayCaster& rc, const RayCaster::Object& o, const vec3& color, const dvec3& p,
+    const vec3& n, const Ray& ray, const float* visibility)
   {
-    const vec3 c = Shade(rc, o, p, n, ray.WorldDir);
+    const vec3 c = Shade(rc, o, color, p, n, ray.WorldDir, visibility);
     const float a = o.Opacity * (1.f - this->Alpha);
     this->Color += a * c;
     this->Alpha += a;

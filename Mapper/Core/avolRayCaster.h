@@ -70,6 +70,7 @@ public:
   dmat3 NormalMatrix{ 1.0 };         // index-space gradient -> world normal
   float Tolerance[Frame::MaxVolumes] = {};
   double DomainLo[3] = {}, DomainHi[3] = {};
+  double VoxelSize = 1; // smallest voxel edge in world units
   bool HasManual = false;
   bool MultiVolume = false;
 

@@ -1,0 +1,1004 @@
+// avolKernels.h: the ray-casting kernels (internal; included by avolRayCaster.cxx and the
+// per-type translation units avolKernels<Type>.cxx, which instantiate them).
+//
+// Three kernels:
+//  - Reclassifier<G, L, Features>: the paper's method (§2.1-2.3, 2.5). Chosen for
+//    RenderMode::Reclassify. Features fixes at compile time what the frame needs (B-spline
+//    reconstruction, manual objects, several classification volumes); the Generic feature set
+//    decides the same at run time and is the reference the specialized kernels are tested
+//    against.
+//  - VoxelDDA<G, L>: classical discrete scan-conversion (RenderMode::VoxelDDA).
+//  - PointNearest<G, L>: straightforward point sampling with the nearest label.
+#ifndef avolKernels_h
+#define avolKernels_h
+
+#include "avolDispatch.h"
+#include "avolKernel.h"
+#include "avolRootFind.h"
+
+namespace avol
+{
+namespace detail
+{
+
+
+/// Features fixed at compile time: branches on them fold away.
+template <bool BSpline_, bool Manual_, bool Multi_>
+struct Fixed
+{
+  static constexpr bool BSpline = BSpline_;
+  static constexpr bool HasManual = Manual_;
+  static constexpr bool MultiVolume = Multi_;
+};
+
+/// The same features decided at run time: the reference kernel.
+struct Generic
+{
+  bool BSpline;
+  bool HasManual;
+  bool MultiVolume;
+};
+
+// Longest ray, in samples: a bound on every march whatever the input.
+constexpr std::int64_t MaxSamplesPerRay = std::int64_t(1) << 24;
+
+/// The paper's ray caster: reclassification of every sample against the objects of its 2x2x2
+/// neighbourhood, surface location between samples, gray-level-gradient normals.
+template <class G, class L, class Features>
+class Reclassifier
+{
+public:
+  Reclassifier(const RayCaster& rc, Features features)
+    : RC(rc)
+    , Ft(features)
+    , Objects(rc.Objects.data())
+  {
+    const Frame& f = rc.F;
+    for (int v = 0; v < f.NumberOfVolumes; ++v)
+    {
+      this->Gray[v] = static_cast<const G*>(f.Gray[v].Data);
+      this->GraySteps[v].Set(f.Gray[v].Dims, f.Gray[v].Inc);
+    }
+    this->Labels = static_cast<const L*>(f.Labels.Data);
+    this->LabelSteps.Set(f.Labels.Dims, f.Labels.Inc);
+    this->Dims = f.Labels.Dims;
+    this->Dt = f.Settings.SampleDistance;
+    this->Skipping = f.Settings.EmptySpaceSkipping && !rc.Cells.Empty();
+    this->Voxel = rc.VoxelSize;
+  }
+
+  void RenderPixel(int i, int j, const Buffers& out, Statistics& st) const
+  {
+    const RenderSettings& s = this->RC.F.Settings;
+    // One ray in ProfileStride measures its stages; the others pay nothing for it.
+    if (s.ProfileStages && (std::size_t(j) * this->RC.F.Width + i) % std::max(s.ProfileStride, 1) == 0)
+    {
+      CycleClock clock;
+      this->Render(i, j, out, clock, st);
+    }
+    else
+    {
+      NoClock clock;
+      this->Render(i, j, out, clock, st);
+    }
+  }
+
+private:
+  struct Sample
+  {
+    dvec3 P;
+    Cell C;
+    std::uint16_t Nb[8]; // object index of each corner's label
+    bool AnyObject;      // some corner carries a label of the table
+    std::uint16_t Class = 0;
+    unsigned GrayMask = 0; // which Value[v] are computed
+    float Value[Frame::MaxVolumes];
+  };
+
+  const RayCaster& RC;
+  Features Ft;
+  const RayCaster::Object* Objects;
+  const G* Gray[Frame::MaxVolumes] = {};
+  CornerSteps GraySteps[Frame::MaxVolumes];
+  const L* Labels = nullptr;
+  CornerSteps LabelSteps;
+  const int* Dims = nullptr;
+  double Dt = 1;
+  double Voxel = 1; // smallest voxel edge, world units
+  bool Skipping = true;
+
+  int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
+
+  void Locate(Sample& s, const dvec3& p) const { this->Locate(s, p, LocateCell(p, this->Dims)); }
+
+  void Locate(Sample& s, const dvec3& p, const Cell& cell) const
+  {
+    s.P = p;
+    s.C = cell;
+    s.GrayMask = 0;
+    const L* l = this->Labels + this->LabelSteps.Offset(s.C.Base);
+    const index_t x = this->LabelSteps.Step[0], y = this->LabelSteps.Step[1], z = this->LabelSteps.Step[2];
+    const index_t off[8] = { 0, x, y, x + y, z, x + z, y + z, x + y + z };
+    unsigned any = 0;
+    for (int c = 0; c < 8; ++c)
+    {
+      s.Nb[c] = ObjectOf(this->RC, l[off[c]]);
+      any |= s.Nb[c];
+    }
+    s.AnyObject = any != 0;
+  }
+
+  /// Interpolated gray value of volume v at an arbitrary point.
+  float GrayAt(int v, const Cell& c, Statistics& st) const
+  {
+    ++st.Interpolations;
+    const Frame& f = this->RC.F;
+    if (this->Ft.BSpline)
+    {
+      float block[64];
+      int idx[3][4];
+      Gather64(this->Gray[v], f.Gray[v].Dims, f.Gray[v].Inc, c.Base, block, idx);
+      return BSpline(block, c.Frac, nullptr);
+    }
+    float corner[8];
+    Gather8(this->Gray[v], this->GraySteps[v], this->GraySteps[v].Offset(c.Base), corner);
+    return Trilinear(corner, c.Frac);
+  }
+
+  /// The gray value of volume v at a sample, interpolated once (lazily: a sample whose
+  /// neighbourhood holds no table label never needs it).
+  template <class Clock>
+  float GrayOf(Sample& s, int v, Clock& clock, Statistics& st) const
+  {
+    if (!(s.GrayMask & (1u << v)))
+    {
+      StageScope<Clock> scope(clock, StageInterpolation);
+      s.Value[v] = this->GrayAt(v, s.C, st);
+      s.GrayMask |= 1u << v;
+    }
+    return s.Value[v];
+  }
+
+  static bool InRange(const RayCaster::Object& o, float g) { return g >= o.Lower && g <= o.Upper; }
+
+  /// The interpolated binary indicator of object o over a cell (paper §2.5).
+  static float Indicator(const Sample& s, std::uint16_t o)
+  {
+    float v[8];
+    for (int c = 0; c < 8; ++c)
+    {
+      v[c] = s.Nb[c] == o ? 1.f : 0.f;
+    }
+    return Trilinear(v, s.C.Frac);
+  }
+
+  template <class Clock>
+  bool Inside(Sample& s, std::uint16_t o, Clock& clock, Statistics& st) const
+  {
+    const RayCaster::Object& obj = this->Objects[o];
+    if (this->Ft.HasManual && obj.Manual)
+    {
+      ++st.AttributeInterpolations;
+      return Indicator(s, o) >= 0.5f;
+    }
+    return InRange(obj, this->GrayOf(s, this->VolumeOf(obj), clock, st));
+  }
+
+  /// Reclassification (paper §2.2, with the overlap rules of §2.3): the distinct objects of the
+  /// neighbourhood whose classification condition holds at the sample. One: that object. Several:
+  /// the one whose range the ray just entered, if unique (rule 1); otherwise the one with the
+  /// largest interpolated label indicator (rule 3, §2.5; ties to the lower object index).
+  /// `prev` is the previous sample, or null at the start of a ray.
+  template <class Clock>
+  std::uint16_t Classify(Sample& s, Sample* prev, Clock& clock, Statistics& st) const
+  {
+    if (!s.AnyObject)
+    {
+      return 0;
+    }
+    ++st.Reclassifications;
+    std::uint16_t distinct[8];
+    int n = 0;
+    for (int c = 0; c < 8; ++c)
+    {
+      const std::uint16_t o = s.Nb[c];
+      bool seen = o == 0;
+      for (int k = 0; k < n && !seen; ++k)
+      {
+        seen = distinct[k] == o;
+      }
+      if (!seen)
+      {
+        distinct[n++] = o;
+      }
+    }
+    std::uint16_t candidates[8];
+    int count = 0;
+    for (int k = 0; k < n; ++k)
+    {
+      if (this->Inside(s, distinct[k], clock, st))
+      {
+        candidates[count++] = distinct[k];
+      }
+    }
+    if (count <= 1)
+    {
+      return count ? candidates[0] : 0;
+    }
+    ++st.AmbiguousSamples;
+    if (prev)
+    {
+      int entered = -1, enteredCount = 0;
+      for (int k = 0; k < count; ++k)
+      {
+        if (!this->Inside(*prev, candidates[k], clock, st))
+        {
+          entered = k;
+          ++enteredCount;
+        }
+      }
+      if (enteredCount == 1)
+      {
+        return candidates[entered];
+      }
+    }
+    st.AttributeInterpolations += count;
+    std::uint16_t best = candidates[0];
+    float bestValue = Indicator(s, best);
+    for (int k = 1; k < count; ++k)
+    {
+      const float v = Indicator(s, candidates[k]);
+      if (v > bestValue)
+      {
+        best = candidates[k];
+        bestValue = v;
+      }
+    }
+    return best;
+  }
+
+  /// Sample j of a ray: j = -1 at T0, the lattice in between, and one last sample exactly at
+  /// T1 (jEnd + 1), so a surface between the last lattice point and the end (the volume's
+  /// exit, or opaque geometry in the depth buffer) is still found.
+  double SampleT(std::int64_t j, std::int64_t k0, double t0, std::int64_t jEnd, double t1) const
+  {
+    return j < 0 ? t0 : (j > jEnd ? t1 : double(k0 + j) * this->Dt);
+  }
+
+  /// Renders one pixel: its ray's segments front to back until the pixel is opaque.
+  template <class Clock>
+  void Render(int i, int j, const Buffers& out, Clock& clock, Statistics& st) const
+  {
+    const Ray ray = MakeRay(this->RC, i, j, this->RC.DomainLo, this->RC.DomainHi);
+    PixelResult px;
+    ++st.Rays;
+    st.ClippedRays += ray.Clipped;
+    auto surface = [&](Sample* prev, Sample& cur, const Segment& seg) {
+      ++st.Hits;
+      return this->Surface(ray, seg, prev, cur, px, clock, st);
+    };
+    for (int s = 0; s < ray.NumberOfSegments; ++s)
+    {
+      if (this->MarchSegment(ray, ray.Segments[s], surface, clock, st))
+      {
+        break;
+      }
+    }
+    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+    clock.Flush(st);
+  }
+
+  /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
+  /// starts (prev: the sample before, null at the segment's start) and returns true to stop.
+  /// Returns true if the visitor stopped the ray.
+  template <class Visitor, class Clock>
+  bool MarchSegment(const Ray& ray, const Segment& seg, Visitor& onSurface, Clock& clock,
+    Statistics& st) const
+  {
+    // Samples: j = -1 at the segment's start T0, then j >= 0 on the lattice t = (k0 + j) * Dt,
+    // which is fixed along the ray whatever is skipped, so skipping changes no sample.
+    const std::int64_t k0 = std::int64_t(std::ceil(seg.T0 / this->Dt));
+    const std::int64_t jEnd =
+      std::min(std::int64_t(std::floor(seg.T1 / this->Dt)) - k0, MaxSamplesPerRay);
+    Sample a, b;
+    Sample* prev = nullptr;
+    Sample* cur = &a;
+    for (std::int64_t j = -1; j <= jEnd + 1; ++j)
+    {
+      const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
+      const dvec3 p = ray.Origin + t * ray.Dir;
+      const Cell c = LocateCell(p, this->Dims);
+      if (this->Skipping && j >= 0)
+      {
+        const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
+          c.Base[2] / MacroCells::Size };
+        if (!this->RC.Cells.Active(cell))
+        {
+          ++st.SkippedCells;
+          const std::int64_t next = this->CellExit(ray, cell, k0);
+          j = std::max(j, next - 1); // the loop's ++j lands on `next`
+          prev = nullptr;
+          continue;
+        }
+        if (!prev)
+        {
+          prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
+        }
+      }
+      ++st.Samples;
+      std::uint16_t o;
+      {
+        StageScope<Clock> scope(clock, StageAttributes);
+        this->Locate(*cur, p, c);
+        o = cur->Class = this->Classify(*cur, prev, clock, st);
+      }
+      if (o && this->Objects[o].Drawn && (!prev || prev->Class != o))
+      {
+        if (onSurface(prev, *cur, seg))
+        {
+          return true;
+        }
+      }
+      prev = cur;
+      cur = cur == &a ? &b : &a;
+    }
+    return false;
+  }
+
+  /// First lattice index beyond the macro-cell `cell` along the ray.
+  std::int64_t CellExit(const Ray& ray, const int cell[3], std::int64_t k0) const
+  {
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = double(cell[a] * MacroCells::Size);
+      hi[a] = lo[a] + MacroCells::Size;
+      // The last cell along an axis also holds the samples past the last base voxel.
+      if (cell[a] == this->RC.Cells.CellDims()[a] - 1)
+      {
+        hi[a] = std::numeric_limits<double>::infinity();
+      }
+      if (cell[a] == 0)
+      {
+        lo[a] = -std::numeric_limits<double>::infinity();
+      }
+    }
+    double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+    ClipToBox(ray.Origin, ray.Dir, lo, hi, t0, t1);
+    return std::int64_t(std::floor(t1 / this->Dt)) + 1 - k0;
+  }
+
+  /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them
+  /// (classification of j-1 depends on the gray values of j-2; nothing older matters).
+  template <class Clock>
+  Sample* WarmUp(const Ray& ray, const Segment& seg, std::int64_t j, std::int64_t k0,
+    std::int64_t jEnd, Sample& a, Sample& b, Sample*& cur, Clock& clock, Statistics& st) const
+  {
+    StageScope<Clock> scope(clock, StageAttributes);
+    Sample* older = nullptr;
+    Sample* p1 = &a;
+    if (j - 2 >= -1)
+    {
+      this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir);
+      older = &b;
+    }
+    this->Locate(*p1, ray.Origin + this->SampleT(j - 1, k0, seg.T0, jEnd, seg.T1) * ray.Dir);
+    p1->Class = this->Classify(*p1, older, clock, st);
+    cur = &b;
+    return p1;
+  }
+
+  /// A drawn object starts at sample `cur`: locate its surface between prev and cur, find
+  /// its normal, colour and shadows, shade it. Returns true if the pixel is now opaque.
+  template <class Clock>
+  bool Surface(const Ray& ray, const Segment& seg, Sample* prev, Sample& cur, PixelResult& px,
+    Clock& clock, Statistics& st) const
+  {
+    const std::uint16_t o = cur.Class;
+    const RayCaster::Object& obj = this->Objects[o];
+    const Frame& f = this->RC.F;
+    dvec3 x = cur.P;
+    vec3 n;
+    bool haveNormal = false;
+    if (!prev)
+    {
+      // The segment starts inside the object (volume face, near plane, clipping plane,
+      // cropping plane): a cut face, shaded with that boundary's normal.
+      n = seg.EntryNormal;
+      haveNormal = true;
+    }
+    else
+    {
+      const int volume = this->LocateSurface(ray, *prev, cur, o, x, clock, st);
+      StageScope<Clock> scope(clock, StageGradient);
+      haveNormal = this->Normal(ray, x, volume, o, n);
+    }
+    if (!haveNormal)
+    {
+      ++st.ZeroGradients;
+      n = -vec3(ray.WorldDir);
+    }
+    const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
+    float visibility[16];
+    const float* lit = nullptr;
+    if (f.Settings.Shadows && !f.Lights.empty())
+    {
+      StageScope<Clock> scope(clock, StageShadows);
+      lit = this->Shadows(world, n, visibility, clock, st);
+    }
+    StageScope<Clock> scope(clock, StageShading);
+    vec3 color = obj.Color;
+    if (f.ColorData)
+    {
+      color = this->SurfaceColor(x, n, st);
+    }
+    return px.Add(this->RC, obj, color, world, n, ray, lit);
+  }
+
+  /// The colour volume at the surface point shifted Settings.ColorDepth voxels underneath it
+  /// along the normal (paper §2.5.1, fig. 6): 0 mixes in the neighbour's colour.
+  vec3 SurfaceColor(const dvec3& x, const vec3& n, Statistics& st) const
+  {
+    ++st.ColorFetches;
+    const Frame& f = this->RC.F;
+    dvec3 under = dmat3(f.WorldToIndex) * -dvec3(n);
+    const double len = glm::length(under);
+    const dvec3 q = len > 0 ? x + (f.Settings.ColorDepth / len) * under : x;
+    const Cell c = LocateCell(q, this->Dims);
+    CornerSteps steps;
+    steps.Set(this->Dims, f.ColorInc);
+    const unsigned char* base = f.ColorData + steps.Offset(c.Base);
+    vec3 rgb;
+    for (int k = 0; k < 3; ++k)
+    {
+      float corner[8];
+      Gather8(base + k, steps, 0, corner);
+      rgb[k] = Trilinear(corner, c.Frac) / 255.f;
+    }
+    return rgb;
+  }
+
+  /// Shadow transmittance of each light at a surface point: a ray toward the light through
+  /// the same reclassification; every drawn object it enters lets 1 - opacity through.
+  /// Returns `visibility` (one value per light).
+  template <class Clock>
+  const float* Shadows(const dvec3& world, const vec3& n, float* visibility, Clock& clock,
+    Statistics& st) const
+  {
+    const Frame& f = this->RC.F;
+    // Leave the surface by a voxel along its normal, so the ray does not find it again.
+    const dvec3 from = world + this->Voxel * dvec3(n);
+    const std::size_t lights = std::min<std::size_t>(f.Lights.size(), 16);
+    for (std::size_t l = 0; l < lights; ++l)
+    {
+      visibility[l] = 1.f;
+      const LightDesc& light = f.Lights[l];
+      dvec3 toLight;
+      double distance;
+      if (!light.CastShadows || LightAt(light, from, toLight, distance) <= 0.f ||
+        glm::dot(dvec3(n), toLight) <= 0)
+      {
+        continue;
+      }
+      ++st.ShadowRays;
+      const Ray shadow = MakeShadowRay(f, this->RC.DomainLo, this->RC.DomainHi, from, toLight,
+        std::isfinite(distance) ? distance : 1e300);
+      float& transmit = visibility[l];
+      auto block = [&](Sample*, Sample& cur, const Segment&) {
+        transmit *= 1.f - this->Objects[cur.Class].Opacity;
+        return transmit < 1e-3f;
+      };
+      const std::uint64_t samples = st.Samples;
+      for (int s = 0; s < shadow.NumberOfSegments; ++s)
+      {
+        if (this->MarchSegment(shadow, shadow.Segments[s], block, clock, st))
+        {
+          transmit = 0.f;
+          break;
+        }
+      }
+      st.ShadowSamples += st.Samples - samples;
+      st.Samples = samples;
+    }
+    return visibility;
+  }
+
+  /// The boundary between prev (outside object o) and cur (inside o), paper §2.3: the
+  /// threshold of o if the ray enters o's range here; else the threshold of the previous
+  /// object if the ray leaves its range (rule 2); else the 0.5 level of o's interpolated
+  /// label indicator (rule 3, and manual objects). x receives the point (index space).
+  /// Returns the classification volume whose gray values define the surface, or -1 where the
+  /// label indicator does.
+  template <class Clock>
+  int LocateSurface(const Ray& ray, Sample& prev, Sample& cur, std::uint16_t o, dvec3& x,
+    Clock& clock, Statistics& st) const
+  {
+    (void)ray;
+    const RayCaster::Object& obj = this->Objects[o];
+    const RenderSettings& set = this->RC.F.Settings;
+    int volume = -1;
+    float threshold = 0, sign = 1; // f = sign * (g - threshold), >= 0 on o's side
+    if (!(this->Ft.HasManual && obj.Manual))
+    {
+      const int v = this->VolumeOf(obj);
+      const float g0 = this->GrayOf(prev, v, clock, st);
+      if (!InRange(obj, g0))
+      {
+        volume = v;
+        threshold = g0 < obj.Lower ? obj.Lower : obj.Upper;
+        sign = g0 < obj.Lower ? 1.f : -1.f;
+      }
+    }
+    const std::uint16_t po = prev.Class;
+    if (volume < 0 && po && !(this->Ft.HasManual && this->Objects[po].Manual))
+    {
+      const RayCaster::Object& pobj = this->Objects[po];
+      const int v = this->VolumeOf(pobj);
+      const float g0 = this->GrayOf(prev, v, clock, st), g1 = this->GrayOf(cur, v, clock, st);
+      if (InRange(pobj, g0) && !InRange(pobj, g1))
+      {
+        volume = v;
+        threshold = g1 < pobj.Lower ? pobj.Lower : pobj.Upper;
+        sign = g1 < pobj.Lower ? -1.f : 1.f;
+      }
+    }
+    const dvec3 p0 = prev.P, seg = cur.P - prev.P;
+    auto fieldAt = [&](double s) -> double {
+      const dvec3 p = p0 + s * seg;
+      if (volume >= 0)
+      {
+        return sign * (this->GrayAt(volume, LocateCell(p, this->Dims), st) - threshold);
+      }
+      Sample q;
+      this->Locate(q, p);
+      return Indicator(q, o) - 0.5f;
+    };
+    double f0, f1;
+    if (volume >= 0)
+    {
+      f0 = sign * (this->GrayOf(prev, volume, clock, st) - threshold);
+      f1 = sign * (this->GrayOf(cur, volume, clock, st) - threshold);
+    }
+    else
+    {
+      st.AttributeInterpolations += 2;
+      f0 = Indicator(prev, o) - 0.5f;
+      f1 = Indicator(cur, o) - 0.5f;
+    }
+    // f0 == 0: the surface passes through the previous sample itself (e.g. an indicator of
+    // exactly 0.5 that lost the tie there).
+    StageScope<Clock> scope(clock, StageSurface);
+    double s = 1;
+    const bool bracket = f0 <= 0 && f1 >= 0 && f1 > f0;
+    if (!bracket)
+    {
+      ++st.UnbracketedRoots;
+    }
+    else if (f0 == 0)
+    {
+      s = 0;
+    }
+    else
+    {
+      const double scale = volume >= 0 ? this->RC.Tolerance[volume] : set.Tolerance;
+      const double segLen = glm::length(seg);
+      const double minWidth = segLen > 0 ? 1e-7 / segLen : 1.0;
+      RootResult r;
+      switch (set.Locator)
+      {
+        case SurfaceLocator::None:
+          break;
+        case SurfaceLocator::Linear:
+          r.S = LinearRoot(f0, f1);
+          break;
+        case SurfaceLocator::Bisection:
+          r = Bisect(fieldAt, scale, set.MaxRefinementSteps, minWidth);
+          break;
+        case SurfaceLocator::Illinois:
+          r = Illinois(fieldAt, f0, f1, scale, set.MaxRefinementSteps, minWidth);
+          break;
+      }
+      s = r.S;
+      st.RefinementSteps += r.Steps;
+    }
+    x = p0 + s * seg;
+    return volume;
+  }
+
+  /// The 4x4x4 block of o's binary indicator around a cell (clamped like Gather64).
+  void IndicatorBlock(const Cell& c, std::uint16_t o, float block[64], int idx[3][4]) const
+  {
+    const LabelView& lv = this->RC.F.Labels;
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int i = 0; i < 4; ++i)
+      {
+        idx[a][i] = std::min(std::max(c.Base[a] - 1 + i, 0), lv.Dims[a] - 1);
+      }
+    }
+    int n = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int j = 0; j < 4; ++j)
+      {
+        const L* row = this->Labels + idx[2][k] * lv.Inc[2] + idx[1][j] * lv.Inc[1];
+        for (int i = 0; i < 4; ++i)
+        {
+          block[n++] = ObjectOf(this->RC, row[idx[0][i] * lv.Inc[0]]) == o ? 1.f : 0.f;
+        }
+      }
+    }
+  }
+
+  /// Viewer-facing world normal at x: the gray-level gradient of the classifying volume, or
+  /// (manual objects, vanishing gray gradient) the gradient of o's label indicator.
+  bool Normal(const Ray& ray, const dvec3& x, int volume, std::uint16_t o, vec3& n) const
+  {
+    const Frame& f = this->RC.F;
+    const Cell c = LocateCell(x, this->Dims);
+    const bool cd = f.Settings.Gradient == GradientMethod::CentralDifferences;
+    const bool cubic = this->Ft.BSpline || f.Settings.Gradient == GradientMethod::BSpline;
+    if (volume >= 0)
+    {
+      vec3 grad;
+      if (cubic || cd)
+      {
+        float block[64];
+        int idx[3][4];
+        Gather64(this->Gray[volume], f.Gray[volume].Dims, f.Gray[volume].Inc, c.Base, block, idx);
+        if (cd)
+        {
+          grad = CentralDifferenceGradient(block, idx, c.Frac);
+        }
+        else
+        {
+          BSpline(block, c.Frac, &grad);
+        }
+      }
+      else
+      {
+        float corner[8];
+        Gather8(this->Gray[volume], this->GraySteps[volume],
+          this->GraySteps[volume].Offset(c.Base), corner);
+        grad = TrilinearGradient(corner, c.Frac);
+      }
+      if (WorldNormal(this->RC, grad, ray.WorldDir, n))
+      {
+        return true;
+      }
+    }
+    // The indicator of o over the 4x4x4 block (central differences) or the 2x2x2 cell.
+    float block[64];
+    int idx[3][4];
+    this->IndicatorBlock(c, o, block, idx);
+    vec3 grad;
+    if (cd)
+    {
+      grad = CentralDifferenceGradient(block, idx, c.Frac);
+    }
+    else if (cubic)
+    {
+      BSpline(block, c.Frac, &grad);
+    }
+    else
+    {
+      float corner[8];
+      for (int k = 0; k < 8; ++k)
+      {
+        corner[k] = block[16 * (1 + (k >> 2)) + 4 * (1 + ((k >> 1) & 1)) + 1 + (k & 1)];
+      }
+      grad = TrilinearGradient(corner, c.Frac);
+    }
+    return WorldNormal(this->RC, grad, ray.WorldDir, n);
+  }
+};
+
+/// Classical discrete scan-conversion (the staircase of the paper's fig. 1, left): the ray
+/// visits every voxel it crosses (Amanatides-Woo); a voxel belongs to an object by its label
+/// and, for threshold objects, its own gray value; the surface is the voxel face the ray
+/// enters, shaded with the gray-level gradient at the voxel centre (central differences).
+template <class G, class L>
+class VoxelDDA
+{
+public:
+  VoxelDDA(const RayCaster& rc)
+    : RC(rc)
+  {
+    const Frame& f = rc.F;
+    this->Gray = static_cast<const G*>(f.Gray[0].Data);
+    this->Labels = static_cast<const L*>(f.Labels.Data);
+    this->Dims = f.Labels.Dims;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Lo[a] = -0.5;
+      this->Hi[a] = this->Dims[a] - 0.5;
+    }
+  }
+
+  void RenderPixel(int i, int j, const Buffers& out, Statistics& st) const
+  {
+    const Ray ray = MakeRay(this->RC, i, j, this->Lo, this->Hi);
+    PixelResult px;
+    ++st.Rays;
+    st.ClippedRays += ray.Clipped;
+    for (int s = 0; s < ray.NumberOfSegments && !this->March(ray, ray.Segments[s], px, st); ++s)
+    {
+    }
+    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+  }
+
+private:
+  const RayCaster& RC;
+  const G* Gray;
+  const L* Labels;
+  const int* Dims;
+  double Lo[3], Hi[3];
+
+  template <class T>
+  static T At(const T* d, const index_t inc[3], const int v[3])
+  {
+    return d[v[0] * inc[0] + v[1] * inc[1] + v[2] * inc[2]];
+  }
+
+  /// Visits the voxels of one segment; returns true when the pixel is opaque.
+  bool March(const Ray& ray, const Segment& seg, PixelResult& px, Statistics& st) const
+  {
+    const Frame& f = this->RC.F;
+    const dvec3 start = ray.Origin + seg.T0 * ray.Dir;
+    int v[3], step[3];
+    double tMax[3], tDelta[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      v[a] = std::min(std::max(int(std::floor(start[a] + 0.5)), 0), this->Dims[a] - 1);
+      step[a] = ray.Dir[a] > 0 ? 1 : (ray.Dir[a] < 0 ? -1 : 0);
+      tDelta[a] = step[a] ? std::fabs(1.0 / ray.Dir[a]) : std::numeric_limits<double>::infinity();
+      tMax[a] = step[a] ? (v[a] + 0.5 * step[a] - ray.Origin[a]) / ray.Dir[a]
+                        : std::numeric_limits<double>::infinity();
+    }
+    double tEnter = seg.T0;
+    int enteredAxis = -1;
+    const std::int64_t bound = std::int64_t(this->Dims[0]) + this->Dims[1] + this->Dims[2] + 3;
+    for (std::int64_t n = 0; n < bound && tEnter <= seg.T1; ++n)
+    {
+      ++st.Samples;
+      const std::uint16_t o = ObjectOf(this->RC, At(this->Labels, f.Labels.Inc, v));
+      const RayCaster::Object& obj = this->RC.Objects[o];
+      if (o && obj.Drawn &&
+        (obj.Manual || (float(At(this->Gray, f.Gray[0].Inc, v)) >= obj.Lower &&
+                         float(At(this->Gray, f.Gray[0].Inc, v)) <= obj.Upper)))
+      {
+        ++st.Hits;
+        const dvec3 x = ray.Origin + tEnter * ray.Dir;
+        vec3 n = seg.EntryNormal; // a cut face where the segment starts inside
+        if (enteredAxis >= 0 && !this->Normal(ray, v, enteredAxis, step, obj.Manual, n))
+        {
+          ++st.ZeroGradients;
+          n = -vec3(ray.WorldDir);
+        }
+        const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
+        if (px.Add(this->RC, obj, obj.Color, world, n, ray, nullptr))
+        {
+          return true;
+        }
+      }
+      const int a = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
+      tEnter = tMax[a];
+      v[a] += step[a];
+      enteredAxis = a;
+      if (v[a] < 0 || v[a] >= this->Dims[a])
+      {
+        return false;
+      }
+      tMax[a] += tDelta[a];
+    }
+    return false;
+  }
+
+  bool Normal(const Ray& ray, const int v[3], int axis, const int step[3], bool manual, vec3& n) const
+  {
+    vec3 grad(0.f);
+    if (manual)
+    {
+      if (axis < 0)
+      {
+        return false;
+      }
+      grad[axis] = float(step[axis]); // the face the ray entered
+    }
+    else
+    {
+      const Frame& f = this->RC.F;
+      for (int a = 0; a < 3; ++a)
+      {
+        int lo[3] = { v[0], v[1], v[2] }, hi[3] = { v[0], v[1], v[2] };
+        lo[a] = std::max(v[a] - 1, 0);
+        hi[a] = std::min(v[a] + 1, this->Dims[a] - 1);
+        if (hi[a] > lo[a])
+        {
+          grad[a] = (float(At(this->Gray, f.Gray[0].Inc, hi)) - float(At(this->Gray, f.Gray[0].Inc, lo))) /
+            float(hi[a] - lo[a]);
+        }
+      }
+    }
+    return WorldNormal(this->RC, grad, ray.WorldDir, n);
+  }
+};
+
+/// Straightforward ray casting (fig. 16, top left): point samples along the ray, each
+/// classified by the label and gray value of its nearest voxel; the surface is the first
+/// such sample, shaded with the interpolated gray-level gradient there.
+template <class G, class L>
+class PointNearest
+{
+public:
+  PointNearest(const RayCaster& rc)
+    : RC(rc)
+  {
+    const Frame& f = rc.F;
+    this->Gray = static_cast<const G*>(f.Gray[0].Data);
+    this->Labels = static_cast<const L*>(f.Labels.Data);
+    this->Dims = f.Labels.Dims;
+  }
+
+  void RenderPixel(int i, int j, const Buffers& out, Statistics& st) const
+  {
+    const Ray ray = MakeRay(this->RC, i, j, this->RC.DomainLo, this->RC.DomainHi);
+    PixelResult px;
+    ++st.Rays;
+    st.ClippedRays += ray.Clipped;
+    for (int s = 0; s < ray.NumberOfSegments && !this->March(ray, ray.Segments[s], px, st); ++s)
+    {
+    }
+    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+  }
+
+private:
+  const RayCaster& RC;
+  const G* Gray;
+  const L* Labels;
+  const int* Dims;
+
+  /// Point samples of one segment; returns true when the pixel is opaque.
+  bool March(const Ray& ray, const Segment& seg, PixelResult& px, Statistics& st) const
+  {
+    const Frame& f = this->RC.F;
+    const double dt = f.Settings.SampleDistance;
+    const std::int64_t k0 = std::int64_t(std::ceil(seg.T0 / dt));
+    const std::int64_t k1 = std::min(std::int64_t(std::floor(seg.T1 / dt)), k0 + MaxSamplesPerRay);
+    std::uint16_t previous = 0;
+    for (std::int64_t k = k0; k <= k1 + 1; ++k)
+    {
+      ++st.Samples;
+      // The last sample is the ray's end itself (volume exit or opaque geometry).
+      const dvec3 p = ray.Origin + (k > k1 ? seg.T1 : double(k) * dt) * ray.Dir;
+      int v[3];
+      index_t lo = 0, go = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        v[a] = std::min(std::max(int(std::floor(p[a] + 0.5)), 0), this->Dims[a] - 1);
+        lo += v[a] * f.Labels.Inc[a];
+        go += v[a] * f.Gray[0].Inc[a];
+      }
+      const std::uint16_t o = ObjectOf(this->RC, this->Labels[lo]);
+      const RayCaster::Object& obj = this->RC.Objects[o];
+      const float g = float(this->Gray[go]);
+      const std::uint16_t cls = o && (obj.Manual || (g >= obj.Lower && g <= obj.Upper)) ? o : 0;
+      if (cls && obj.Drawn && cls != previous)
+      {
+        ++st.Hits;
+        const Cell c = LocateCell(p, this->Dims);
+        float block[64];
+        int idx[3][4];
+        Gather64(this->Gray, f.Gray[0].Dims, f.Gray[0].Inc, c.Base, block, idx);
+        vec3 n;
+        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), ray.WorldDir, n))
+        {
+          ++st.ZeroGradients;
+          n = -vec3(ray.WorldDir);
+        }
+        const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(p, 1.0));
+        if (px.Add(this->RC, obj, obj.Color, world, n, ray, nullptr))
+        {
+          return true;
+        }
+      }
+      previous = cls;
+    }
+    return false;
+  }
+};
+
+template <class K>
+void RenderTileWith(const K& kernel, const Tile& tile, const Buffers& out, Statistics& st)
+{
+  for (int j = tile.Y0; j < tile.Y1; ++j)
+  {
+    for (int i = tile.X0; i < tile.X1; ++i)
+    {
+      kernel.RenderPixel(i, j, out, st);
+    }
+  }
+}
+
+template <class G, class L, class Features>
+void ReclassifyTile(const RayCaster& rc, const Tile& tile, const Buffers& out, Statistics& st)
+{
+  Features features{};
+  if constexpr (std::is_same<Features, Generic>::value)
+  {
+    // The reference decides everything at run time and takes the general path everywhere.
+    features = Generic{ rc.F.Settings.Kernel == Reconstruction::CubicBSpline, true, true };
+  }
+  RenderTileWith(Reclassifier<G, L, Features>(rc, features), tile, out, st);
+}
+
+template <class G, class L>
+void VoxelDDATile(const RayCaster& rc, const Tile& tile, const Buffers& out, Statistics& st)
+{
+  RenderTileWith(VoxelDDA<G, L>(rc), tile, out, st);
+}
+
+template <class G, class L>
+void PointNearestTile(const RayCaster& rc, const Tile& tile, const Buffers& out, Statistics& st)
+{
+  RenderTileWith(PointNearest<G, L>(rc), tile, out, st);
+}
+
+/// Every kernel instantiation, for one pair of scalar types. The frame's features select one.
+template <class G, class L>
+RayCaster::TileKernel Select(const RenderSettings& s, bool bspline, bool manual, bool multi, const char*& name)
+{
+  if (s.Mode == RenderMode::VoxelDDA)
+  {
+    name = "VoxelDDA";
+    return &VoxelDDATile<G, L>;
+  }
+  if (s.Mode == RenderMode::PointNearest)
+  {
+    name = "PointNearest";
+    return &PointNearestTile<G, L>;
+  }
+  if (s.ReferenceKernel)
+  {
+    name = "Reclassify<Generic>";
+    return &ReclassifyTile<G, L, Generic>;
+  }
+  static constexpr RayCaster::TileKernel table[8] = {
+    &ReclassifyTile<G, L, Fixed<false, false, false>>,
+    &ReclassifyTile<G, L, Fixed<false, false, true>>,
+    &ReclassifyTile<G, L, Fixed<false, true, false>>,
+    &ReclassifyTile<G, L, Fixed<false, true, true>>,
+    &ReclassifyTile<G, L, Fixed<true, false, false>>,
+    &ReclassifyTile<G, L, Fixed<true, false, true>>,
+    &ReclassifyTile<G, L, Fixed<true, true, false>>,
+    &ReclassifyTile<G, L, Fixed<true, true, true>>,
+  };
+  static const char* names[8] = { "Reclassify<Trilinear>", "Reclassify<Trilinear,MultiVolume>",
+    "Reclassify<Trilinear,Manual>", "Reclassify<Trilinear,Manual,MultiVolume>",
+    "Reclassify<BSpline>", "Reclassify<BSpline,MultiVolume>", "Reclassify<BSpline,Manual>",
+    "Reclassify<BSpline,Manual,MultiVolume>" };
+  const int index = (bspline ? 4 : 0) + (manual ? 2 : 0) + (multi ? 1 : 0);
+  name = names[index];
+  return table[index];
+}
+
+/// The kernel for a frame whose gray values are of type G (all label types, all features).
+/// Instantiated once per gray type, each in its own translation unit.
+template <class G>
+RayCaster::TileKernel SelectForGray(
+  const Frame& f, bool bspline, bool manual, bool multi, const char*& name)
+{
+  return DispatchLabel(f.Labels.Type, [&](auto l) {
+    return Select<G, decltype(l)>(f.Settings, bspline, manual, multi, name);
+  });
+}
+
+extern template RayCaster::TileKernel SelectForGray<std::uint8_t>(const Frame&, bool, bool, bool, const char*&);
+extern template RayCaster::TileKernel SelectForGray<std::int16_t>(const Frame&, bool, bool, bool, const char*&);
+extern template RayCaster::TileKernel SelectForGray<std::uint16_t>(const Frame&, bool, bool, bool, const char*&);
+extern template RayCaster::TileKernel SelectForGray<float>(const Frame&, bool, bool, bool, const char*&);
+
+} // namespace detail
+} // namespace avol
+
+#endif
