@@ -5,4 +5,5 @@ vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests NO_VALID
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests
   TestAttributedVolumeMapperViews.cxx
   TestAttributedVolumeMapperIntermixed.cxx
-  TestAttributedVolumeMapperEndoscopic.cxx)
+  TestAttributedVolumeMapperEndoscopic.cxx
+  TestAttributedVolumeMapperEffects.cxx)
