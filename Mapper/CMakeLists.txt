@@ -9,22 +9,6 @@ set(classes
 set(private_classes
   vtkAttributedVolumeDisplay)
 
-# BRING-UP: only the classes already written (removed once all exist).
-set(_all ${classes})
-set(classes)
-foreach (c IN LISTS _all)
-  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${c}.cxx")
-    list(APPEND classes ${c})
-  endif ()
-endforeach ()
-set(_all ${private_classes})
-set(private_classes)
-foreach (c IN LISTS _all)
-  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${c}.cxx")
-    list(APPEND private_classes ${c})
-  endif ()
-endforeach ()
-
 vtk_module_add_module(AttributedVolume::AttributedVolume
   CLASSES ${classes}
   PRIVATE_CLASSES ${private_classes})

@@ -2,14 +2,6 @@
 # Testing/Core unit-tests it without VTK.
 set(sources avolMacroCells.cxx avolRayCaster.cxx avolPhantom.cxx
   avolKernelsUInt8.cxx avolKernelsInt16.cxx avolKernelsUInt16.cxx avolKernelsFloat32.cxx)
-# BRING-UP: only the sources already written.
-set(_all ${sources})
-set(sources)
-foreach (f IN LISTS _all)
-  if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${f}")
-    list(APPEND sources ${f})
-  endif ()
-endforeach ()
 add_library(avolcore STATIC ${sources} avolCore.h)
 set_target_properties(avolcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(avolcore PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>")

@@ -10,6 +10,14 @@
 
 #include <glm/glm.hpp>
 
+/// For the few helpers of the per-sample loop that must be inlined whatever the compiler's
+/// size heuristics say.
+#if defined(__GNUC__)
+#define AVOL_INLINE inline __attribute__((always_inline))
+#else
+#define AVOL_INLINE inline
+#endif
+
 namespace avol
 {
 using dvec3 = glm::dvec3;
@@ -17,6 +25,11 @@ using vec3 = glm::vec3;
 using dmat4 = glm::dmat4;
 using dmat3 = glm::dmat3;
 using index_t = std::ptrdiff_t;
+
+/// An index-space gradient at most this fraction of the gray range (or of the label indicator's
+/// unit step) per voxel is zero: the rounding noise of a flat or symmetric neighbourhood, whose
+/// normal falls back to the viewing direction.
+constexpr double kFlatGradient = 1e-5;
 } // namespace avol
 
 #endif

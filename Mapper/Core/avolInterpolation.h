@@ -30,7 +30,7 @@ struct Cell
   float Frac[3]; ///< position inside the cell, in [0, 1]
 };
 
-inline Cell LocateCell(const dvec3& p, const int dims[3])
+AVOL_INLINE Cell LocateCell(const dvec3& p, const int dims[3])
 {
   Cell c;
   for (int a = 0; a < 3; ++a)
@@ -42,6 +42,23 @@ inline Cell LocateCell(const dvec3& p, const int dims[3])
     c.Base[a] = int(f);
     const double fr = dims[a] > 1 ? p[a] - f : 0.0;
     c.Frac[a] = std::isfinite(fr) ? float(std::min(std::max(fr, 0.0), 1.0)) : 0.f;
+  }
+  return c;
+}
+
+/// LocateCell for a point known to be finite and inside [0, dims-1] up to rounding (the march
+/// clips its rays to that box): truncation instead of floor, fewer checks.
+AVOL_INLINE Cell LocateCellInside(const dvec3& p, const int hi[3])
+{
+  Cell c;
+  for (int a = 0; a < 3; ++a)
+  {
+    const double q = p[a] > 0 ? p[a] : 0.0;
+    int b = int(q);
+    b = b < hi[a] ? b : hi[a];
+    c.Base[a] = b;
+    const float fr = float(q - b);
+    c.Frac[a] = fr < 1.f ? fr : 1.f;
   }
   return c;
 }
@@ -60,14 +77,14 @@ struct CornerSteps
       Step[a] = dims[a] > 1 ? inc[a] : 0;
     }
   }
-  index_t Offset(const int base[3]) const
+  AVOL_INLINE index_t Offset(const int base[3]) const
   {
     return base[0] * Inc[0] + base[1] * Inc[1] + base[2] * Inc[2];
   }
 };
 
 template <class T>
-inline void Gather8(const T* data, const CornerSteps& s, index_t o, float v[8])
+AVOL_INLINE void Gather8(const T* data, const CornerSteps& s, index_t o, float v[8])
 {
   const index_t x = s.Step[0], y = s.Step[1], z = s.Step[2];
   v[0] = float(data[o]);
@@ -80,12 +97,12 @@ inline void Gather8(const T* data, const CornerSteps& s, index_t o, float v[8])
   v[7] = float(data[o + x + y + z]);
 }
 
-inline float Lerp(float a, float b, float t)
+AVOL_INLINE float Lerp(float a, float b, float t)
 {
   return a + t * (b - a);
 }
 
-inline float Trilinear(const float v[8], const float f[3])
+AVOL_INLINE float Trilinear(const float v[8], const float f[3])
 {
   const float x0 = Lerp(v[0], v[1], f[0]), x1 = Lerp(v[2], v[3], f[0]);
   const float x2 = Lerp(v[4], v[5], f[0]), x3 = Lerp(v[6], v[7], f[0]);

@@ -311,8 +311,12 @@ inline vec3 Shade(const RayCaster& rc, const RayCaster::Object& o, const vec3& c
 
 /// World normal from an index-space gradient, facing the viewer; false if the gradient
 /// vanishes (or is not finite).
-inline bool WorldNormal(const RayCaster& rc, const vec3& grad, const dvec3& viewDir, vec3& n)
+inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const dvec3& viewDir, vec3& n)
 {
+  if (!(glm::length(grad) > flat))
+  {
+    return false;
+  }
   const dvec3 w = rc.NormalMatrix * dvec3(grad);
   const double len = glm::length(w);
   if (!(len > 1e-12) || !std::isfinite(len))
@@ -463,7 +467,7 @@ struct PixelResult
 
 /// The frame's label lookup: object index of a label value.
 template <class L>
-inline std::uint16_t ObjectOf(const RayCaster& rc, L label)
+AVOL_INLINE std::uint16_t ObjectOf(const RayCaster& rc, L label)
 {
   return rc.Lut[std::size_t(std::int64_t(label) - rc.F.Labels.Range[0])];
 }

@@ -65,6 +65,10 @@ public:
     this->Dt = f.Settings.SampleDistance;
     this->Skipping = f.Settings.EmptySpaceSkipping && !rc.Cells.Empty();
     this->Voxel = rc.VoxelSize;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->CellHi[a] = std::max(this->Dims[a] - 2, 0);
+    }
   }
 
   void RenderPixel(int i, int j, const Buffers& out, Statistics& st) const
@@ -105,6 +109,7 @@ private:
   const int* Dims = nullptr;
   double Dt = 1;
   double Voxel = 1; // smallest voxel edge, world units
+  int CellHi[3] = { 0, 0, 0 }; // largest base voxel of an interpolation cell
   bool Skipping = true;
 
   int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
@@ -197,6 +202,13 @@ private:
       return 0;
     }
     ++st.Reclassifications;
+    // Inside an object's labels (the common case): one distinct object, one test.
+    const std::uint16_t first = s.Nb[0];
+    if (first && s.Nb[1] == first && s.Nb[2] == first && s.Nb[3] == first && s.Nb[4] == first &&
+      s.Nb[5] == first && s.Nb[6] == first && s.Nb[7] == first)
+    {
+      return this->Inside(s, first, clock, st) ? first : 0;
+    }
     std::uint16_t distinct[8];
     int n = 0;
     for (int c = 0; c < 8; ++c)
@@ -307,7 +319,7 @@ private:
     {
       const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
       const dvec3 p = ray.Origin + t * ray.Dir;
-      const Cell c = LocateCell(p, this->Dims);
+      const Cell c = LocateCellInside(p, this->CellHi);
       if (this->Skipping && j >= 0)
       {
         const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
@@ -662,7 +674,7 @@ private:
           this->GraySteps[volume].Offset(c.Base), corner);
         grad = TrilinearGradient(corner, c.Frac);
       }
-      if (WorldNormal(this->RC, grad, ray.WorldDir, n))
+      if (WorldNormal(this->RC, grad, this->RC.FlatGradient[volume], ray.WorldDir, n))
       {
         return true;
       }
@@ -689,7 +701,7 @@ private:
       }
       grad = TrilinearGradient(corner, c.Frac);
     }
-    return WorldNormal(this->RC, grad, ray.WorldDir, n);
+    return WorldNormal(this->RC, grad, float(kFlatGradient), ray.WorldDir, n);
   }
 };
 
@@ -820,7 +832,7 @@ private:
         }
       }
     }
-    return WorldNormal(this->RC, grad, ray.WorldDir, n);
+    return WorldNormal(this->RC, grad, manual ? float(kFlatGradient) : this->RC.FlatGradient[0], ray.WorldDir, n);
   }
 };
 
@@ -891,7 +903,7 @@ private:
         int idx[3][4];
         Gather64(this->Gray, f.Gray[0].Dims, f.Gray[0].Inc, c.Base, block, idx);
         vec3 n;
-        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), ray.WorldDir, n))
+        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), this->RC.FlatGradient[0], ray.WorldDir, n))
         {
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);

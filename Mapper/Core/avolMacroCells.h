@@ -29,7 +29,7 @@ inline unsigned LabelBit(std::int64_t label)
 class MacroCells
 {
 public:
-  static constexpr int Size = 8;
+  static constexpr int Size = 4;
 
   /// Scans the data (labels and each classification volume).
   void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes);

@@ -214,7 +214,9 @@ std::string RayCaster::Prepare(const Frame& frame)
   for (int v = 0; v < frame.NumberOfVolumes; ++v)
   {
     const double width = frame.Gray[v].Range[1] - frame.Gray[v].Range[0];
-    this->Tolerance[v] = float(s.Tolerance * (width > 0 && std::isfinite(width) ? width : 1.0));
+    const double scale = width > 0 && std::isfinite(width) ? width : 1.0;
+    this->Tolerance[v] = float(s.Tolerance * scale);
+    this->FlatGradient[v] = float(kFlatGradient * scale);
   }
   // Gradients transform with the inverse transpose of index -> world.
   this->NormalMatrix = glm::transpose(dmat3(frame.WorldToIndex));

@@ -69,6 +69,9 @@ public:
   MacroCells Cells;
   dmat3 NormalMatrix{ 1.0 };         // index-space gradient -> world normal
   float Tolerance[Frame::MaxVolumes] = {};
+  // An index-space gradient shorter than this is zero (rounding noise of a flat or symmetric
+  // neighbourhood): 1e-5 of the volume's gray range per voxel; the indicator's is 1e-5.
+  float FlatGradient[Frame::MaxVolumes] = {};
   double DomainLo[3] = {}, DomainHi[3] = {};
   double VoxelSize = 1; // smallest voxel edge in world units
   bool HasManual = false;
