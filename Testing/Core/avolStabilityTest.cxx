@@ -19,7 +19,6 @@
 // The randomized property test runs AVOL_STRESS_ITERATIONS iterations (default 40, a few
 // seconds); AVOL_STRESS_SEED changes its seed.
 #include "avolInterpolation.h"
-#include "avolKernel.h"
 #include "avolPhantom.h"
 #include "avolRayCaster.h"
 #include "avolRootFind.h"
@@ -420,10 +419,83 @@ struct Summary
   double Rms() const { return Checked ? std::sqrt(SumError2 / Checked) : 0.0; }
 };
 
-/// The bound on the refinement steps of one surface, for the frame's locator.
-std::uint64_t StepBound(const RayCaster& rc, double maxSegment)
+/// A pixel's ray as the frame defines it (avolFrame.h: the ray through the NDC point of the
+/// pixel's centre, from the near to the far plane), clipped to an index-space box. Computed
+/// here from the documented conventions, not with the kernel's own code.
+struct PixelRay
 {
-  const RenderSettings& s = rc.GetFrame().Settings;
+  dvec3 Origin, Dir;         // world, Dir unit
+  dvec3 IndexOrigin, IndexDir; // index space, IndexDir per world unit
+  double T0 = 0, T1 = -1;    // world distances from Origin; T1 < T0: misses the box
+  vec3 EntryNormals[4];      // the normals a cut face at T0 may have (facing the viewer)
+  int NumberOfEntryNormals = 0;
+};
+
+dvec3 UnprojectNdc(const dmat4& m, double x, double y, double z)
+{
+  const glm::dvec4 h = m * glm::dvec4(x, y, z, 1.0);
+  return dvec3(h) / h.w;
+}
+
+PixelRay RayOfPixel(const Frame& f, int i, int j, const double lo[3], const double hi[3])
+{
+  PixelRay r;
+  const double x = 2.0 * (i + 0.5) / f.Width - 1.0, y = 2.0 * (j + 0.5) / f.Height - 1.0;
+  const dvec3 a = UnprojectNdc(f.Camera.NdcToWorld, x, y, -1.0), b = UnprojectNdc(f.Camera.NdcToWorld, x, y, 1.0);
+  const double len = glm::length(b - a);
+  r.Origin = a;
+  if (!(len > 0) || !std::isfinite(len))
+    return r;
+  r.Dir = (b - a) / len;
+  r.IndexOrigin = dvec3(f.WorldToIndex * glm::dvec4(a, 1.0));
+  r.IndexDir = dmat3(f.WorldToIndex) * r.Dir;
+  double t0 = 0, t1 = len;
+  double enter[3] = { -kInf, -kInf, -kInf };
+  for (int k = 0; k < 3; ++k)
+  {
+    if (r.IndexDir[k] == 0)
+    {
+      if (r.IndexOrigin[k] < lo[k] || r.IndexOrigin[k] > hi[k])
+        return r;
+      continue;
+    }
+    double ta = (lo[k] - r.IndexOrigin[k]) / r.IndexDir[k], tb = (hi[k] - r.IndexOrigin[k]) / r.IndexDir[k];
+    if (ta > tb)
+      std::swap(ta, tb);
+    enter[k] = ta;
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (!(t0 <= t1))
+    return r;
+  r.T0 = t0;
+  r.T1 = t1;
+  // A cut face is shaded with the normal of the boundary it starts on: the near plane (-d) or
+  // a face of the box (any face through the entry point, for entries through edges/corners).
+  r.EntryNormals[r.NumberOfEntryNormals++] = -vec3(r.Dir);
+  const double eps = 1e-9 * (std::fabs(t0) + 1.0);
+  for (int k = 0; k < 3; ++k)
+  {
+    if (std::fabs(enter[k] - t0) <= eps)
+    {
+      dvec3 u = glm::normalize(glm::transpose(dmat3(f.WorldToIndex))[k]);
+      r.EntryNormals[r.NumberOfEntryNormals++] = vec3(glm::dot(u, r.Dir) > 0 ? -u : u);
+    }
+  }
+  return r;
+}
+
+/// Window depth of a world point: (z_ndc + 1) / 2, clamped to [0, 1].
+double DepthOf(const Frame& f, const dvec3& p)
+{
+  const glm::dvec4 h = f.Camera.WorldToNdc * glm::dvec4(p, 1.0);
+  return std::min(std::max(0.5 * (h.z / h.w) + 0.5, 0.0), 1.0);
+}
+
+/// The bound on the refinement steps of one surface, for the frame's locator.
+std::uint64_t StepBound(const Frame& f, double maxSegment)
+{
+  const RenderSettings& s = f.Settings;
   switch (s.Locator)
   {
     case SurfaceLocator::Bisection:
@@ -473,14 +545,14 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
     for (int i = 0; i < f.Width; ++i)
     {
       const std::size_t p = std::size_t(j) * f.Width + i;
-      const detail::Ray r = detail::MakeRay(rc, i, j, lo, hi);
+      const PixelRay r = RayOfPixel(f, i, j, lo, hi);
       if (r.T1 >= r.T0)
       {
         if (dda)
           sampleBound += double(f.Labels.Dims[0]) + f.Labels.Dims[1] + f.Labels.Dims[2] + 3;
         else
           sampleBound += std::min(std::floor(r.T1 / dt) - std::ceil(r.T0 / dt), double(1 << 24)) + 3;
-        maxSegment = std::max(maxSegment, dt * glm::length(r.Dir));
+        maxSegment = std::max(maxSegment, dt * glm::length(r.IndexDir));
       }
       const double* x = &img.Position[3 * p];
       const float* n = &img.Normal[3 * p];
@@ -515,27 +587,32 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
       const double len = glm::length(nn);
       if (!(std::fabs(len - 1.0) <= 1e-5) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): |normal| = " << len;
-      if (!(glm::dot(nn, r.WorldDir) <= 1e-6) && fail())
-        ADD_FAILURE() << "pixel (" << i << ", " << j << "): normal faces away (n.d = " << glm::dot(nn, r.WorldDir) << ")";
+      if (!(glm::dot(nn, r.Dir) <= 1e-6) && fail())
+        ADD_FAILURE() << "pixel (" << i << ", " << j << "): normal faces away (n.d = " << glm::dot(nn, r.Dir) << ")";
       if (!(r.T1 >= r.T0))
       {
         if (fail())
           ADD_FAILURE() << "pixel (" << i << ", " << j << "): a hit on a ray that misses the volume";
         continue;
       }
-      const double t = glm::dot(pos - r.WorldOrigin, r.WorldDir);
-      const double off = glm::length(pos - (r.WorldOrigin + t * r.WorldDir));
-      const double scale = glm::length(pos) + glm::length(r.WorldOrigin) + std::fabs(r.T1);
-      const double eps = 1e-12 * scale + 1e-13;
-      if (!(off <= 100 * eps) && fail())
+      const double t = glm::dot(pos - r.Origin, r.Dir);
+      const double off = glm::length(pos - (r.Origin + t * r.Dir));
+      const double scale = glm::length(pos) + glm::length(r.Origin) + std::fabs(r.T1);
+      const double eps = 1e-10 * scale + 1e-13;
+      if (!(off <= eps) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): the hit is " << off << " off its ray";
-      if (!(t >= r.T0 - 100 * eps && t <= r.T1 + 100 * eps) && fail())
+      if (!(t >= r.T0 - eps && t <= r.T1 + eps) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): hit at t = " << t << " outside [" << r.T0 << ", "
                       << r.T1 << "]";
-      if (depth != detail::WindowDepth(f, pos) && fail())
+      if (!(std::fabs(depth - DepthOf(f, pos)) <= 1e-6) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): depth " << depth << " is not the depth of the hit "
-                      << detail::WindowDepth(f, pos);
-      const bool cut = std::fabs(t - r.T0) <= 100 * eps && glm::length(nn + dvec3(vec3(r.WorldDir))) <= 1e-6;
+                      << DepthOf(f, pos);
+      bool cut = false;
+      if (std::fabs(t - r.T0) <= eps)
+      {
+        for (int k = 0; k < r.NumberOfEntryNormals; ++k)
+          cut = cut || glm::length(nn - dvec3(r.EntryNormals[k])) <= 1e-5;
+      }
       sum.CutFaces += cut;
       if (e.SignedDistance)
       {
@@ -571,7 +648,7 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
   EXPECT_LE(st.Hits, st.Samples);
   if (s.Mode == RenderMode::Reclassify)
   {
-    EXPECT_LE(st.RefinementSteps, st.Hits * StepBound(rc, maxSegment)) << "unbounded refinement";
+    EXPECT_LE(st.RefinementSteps, st.Hits * StepBound(f, maxSegment)) << "unbounded refinement";
   }
   else
   {
@@ -672,5 +749,702 @@ TEST(Watchdog, ReportsItsTimeout)
 {
   EXPECT_GT(WatchdogSeconds(), 0.0);
 }
+
+/// Residual distance of a world point to the level set `level` of the frame's reconstruction
+/// of volume 0 (trilinear or cubic B-spline, evaluated with avolInterpolation.h):
+/// |g(x) - level| / |grad g(x)| (index units), NaN where the gradient vanishes.
+double LevelSetResidual(const Frame& f, const dvec3& world, double level)
+{
+  const dvec3 p = dvec3(f.WorldToIndex * glm::dvec4(world, 1.0));
+  const VolumeView& v = f.Gray[0];
+  const Cell c = LocateCell(p, v.Dims);
+  float value;
+  vec3 grad;
+  // Reconstruct with the frame's kernel.
+  {
+    float block[64];
+    int idx[3][4];
+    auto gather = [&](auto tag) {
+      using T = decltype(tag);
+      const T* data = static_cast<const T*>(v.Data);
+      if (f.Settings.Kernel == Reconstruction::CubicBSpline)
+      {
+        Gather64(data, v.Dims, v.Inc, c.Base, block, idx);
+        value = BSpline(block, c.Frac, &grad);
+      }
+      else
+      {
+        CornerSteps steps;
+        steps.Set(v.Dims, v.Inc);
+        float corner[8];
+        Gather8(data, steps, steps.Offset(c.Base), corner);
+        value = Trilinear(corner, c.Frac);
+        grad = TrilinearGradient(corner, c.Frac);
+      }
+    };
+    switch (v.Type)
+    {
+      case ScalarType::UInt8:
+        gather(std::uint8_t{});
+        break;
+      case ScalarType::Int16:
+        gather(std::int16_t{});
+        break;
+      case ScalarType::UInt16:
+        gather(std::uint16_t{});
+        break;
+      default:
+        gather(float{});
+    }
+  }
+  const double g = glm::length(dvec3(grad));
+  return g > 0 ? std::fabs(double(value) - level) / g : kNaN;
+}
+
+std::string Name(SurfaceLocator l)
+{
+  static const char* n[] = { "None", "Linear", "Bisection", "Illinois" };
+  return n[int(l)];
+}
+std::string Name(Reconstruction k)
+{
+  return k == Reconstruction::Trilinear ? "Trilinear" : "BSpline";
+}
+
+// =============================================================================================
+// Plateaus: g_i == g_{i-1}, gray exactly equal to a threshold (at a sample, at a voxel, along a
+// whole face), lower == upper.
+
+TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
+{
+  // Gray 100 everywhere (every pair of samples is a plateau), label 1 for x >= 12. The object's
+  // class starts where label 1 enters the 2x2x2 neighbourhood, x = 11; no threshold separates,
+  // so the surface is the indicator's 0.5 level (x = 11.5) where the bracket has a sign change,
+  // else the first sample inside (unbracketed). Guaranteed: 11 <= x <= min(11 + dt, 11.5), and
+  // the normal is the indicator gradient (-1, 0, 0).
+  Data d(24, 8, 8, ScalarType::UInt8);
+  d.FillIndex([](int, int, int) { return 100; }, [](int i, int, int) { return i >= 12 ? 1 : 0; });
+  for (const ObjectDesc& o : { Threshold(1, 50, 150), Threshold(1, 100, 100) })
+  {
+    for (double dt : { 0.5, 0.37, 0.1 })
+    {
+      SCOPED_TRACE("range [" + std::to_string(o.Lower) + ", " + std::to_string(o.Upper) + "], dt " + std::to_string(dt));
+      Frame f = d.MakeFrame();
+      f.Objects = { o };
+      f.Settings.SampleDistance = dt;
+      f.Settings.Tolerance = 1e-6;
+      Parallel(f, dvec3(-3.13, 3.5, 3.5), dvec3(30, 3.5, 3.5), 3.4, 3.4, 12, 12);
+      RayCaster rc;
+      const Image img = PrepareAndCast(rc, f);
+      CheckImage(rc, img);
+      for (std::size_t p = 0; p < img.Label.size(); ++p)
+      {
+        ASSERT_EQ(img.Label[p], 1) << "pixel " << p;
+        EXPECT_GE(img.Position[3 * p], 11.0 - 1e-9);
+        EXPECT_LE(img.Position[3 * p], std::min(11.0 + dt, 11.5) + 1e-6);
+        EXPECT_NEAR(img.Normal[3 * p], -1.f, 1e-5f);
+      }
+    }
+  }
+  // The plateau outside the range: nothing, however often the neighbourhood is reclassified.
+  Frame f = d.MakeFrame();
+  f.Objects = { Threshold(1, 150, 200) };
+  Parallel(f, dvec3(-3, 3.5, 3.5), dvec3(30, 3.5, 3.5), 3.4, 3.4, 12, 12);
+  RayCaster rc;
+  const Image img = PrepareAndCast(rc, f);
+  CheckImage(rc, img);
+  EXPECT_EQ(std::count(img.Label.begin(), img.Label.end(), 0), 144);
+}
+
+TEST(Plateau, GrayEqualToTheThresholdAtASampleAndAtTheRayStart)
+{
+  // g = 10 x along x: the ray from x = -5 with dt = 0.5 samples x = 0, 0.5, 1, ... exactly, so
+  // the sample at x = 5 has g = 50 = Lower exactly (and g = 100 = Upper coming from above).
+  Data up(16, 6, 6), down(16, 6, 6);
+  up.FillIndex([](int i, int, int) { return 10.0 * i; }, [](int, int, int) { return 1; });
+  down.FillIndex([](int i, int, int) { return 150.0 - 10.0 * i; }, [](int, int, int) { return 1; });
+  struct Case
+  {
+    const Data* D;
+    ObjectDesc O;
+  };
+  for (const Case& c : { Case{ &up, Threshold(1, 50, 1000) }, Case{ &down, Threshold(1, 0, 100) } })
+  {
+    for (SurfaceLocator l : { SurfaceLocator::None, SurfaceLocator::Linear, SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+    {
+      for (const dvec3 yz : { dvec3(0, 2.5, 2.5), dvec3(0, 2, 2), dvec3(0, 2, 3.5) })
+      {
+        SCOPED_TRACE(Name(l) + " y " + std::to_string(yz.y) + " z " + std::to_string(yz.z));
+        Frame f = c.D->MakeFrame();
+        f.Objects = { c.O };
+        f.Settings.Locator = l;
+        f.Settings.SampleDistance = 0.5;
+        f.Settings.Tolerance = 1e-9;
+        SingleRay(f, dvec3(-5, yz.y, yz.z), dvec3(1, 0, 0), 40);
+        RayCaster rc;
+        const Image img = PrepareAndCast(rc, f);
+        CheckImage(rc, img);
+        ASSERT_EQ(img.Label[0], 1);
+        if (l == SurfaceLocator::None)
+          EXPECT_NEAR(img.Position[0], 5.0, 1e-5) << "the first sample inside is the one on the threshold";
+        else
+          EXPECT_NEAR(img.Position[0], 5.0, 1e-6);
+        EXPECT_NEAR(img.Normal[0], -1.f, 1e-5f);
+        // The ray starting on the voxel where g equals the threshold: a cut face at its origin.
+        SingleRay(f, dvec3(5, yz.y, yz.z), dvec3(1, 0, 0), 40);
+        const Image start = PrepareAndCast(rc, f);
+        const Summary sum = CheckImage(rc, start);
+        ASSERT_EQ(start.Label[0], 1);
+        EXPECT_EQ(sum.CutFaces, 1);
+        EXPECT_NEAR(start.Position[0], 5.0, 1e-5);
+      }
+    }
+  }
+}
+
+TEST(Plateau, ThresholdEqualToAnIsolatedPeakAndTheSymmetricFallbackNormal)
+{
+  // One voxel of 200 in zeros; range [200, 1000]: only the voxel point itself is inside. A
+  // ray whose lattice lands on it hits it (|x - voxel| <= 1e-6 after bisection to the bracket
+  // width), any other ray misses. At the voxel the B-spline gradient of the symmetric peak is
+  // exactly 0 and the label indicator is constant: the normal falls back to -d.
+  Data d(17, 17, 17);
+  d.FillIndex([](int i, int j, int k) { return i == 8 && j == 8 && k == 8 ? 200.0 : 0.0; },
+    [](int, int, int) { return 1; });
+  const dvec3 voxel(8, 8, 8);
+  const dvec3 dirs[] = { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, 0, -1 }, { 1, 1, 1 }, { -1, 1, 0 } };
+  for (SurfaceLocator l : { SurfaceLocator::None, SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+  {
+    for (dvec3 dir : dirs)
+    {
+      dir = glm::normalize(dir);
+      SCOPED_TRACE(Name(l) + " dir " + std::to_string(dir.x) + " " + std::to_string(dir.y) + " " + std::to_string(dir.z));
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 200, 1000) };
+      f.Settings.Locator = l;
+      f.Settings.Tolerance = 1e-9;
+      f.Settings.SampleDistance = 0.5;
+      SingleRay(f, voxel - 6.0 * dir, dir, 30);
+      RayCaster rc;
+      Image img = PrepareAndCast(rc, f);
+      CheckImage(rc, img);
+      if (std::fabs(dir.x) == 1 || std::fabs(dir.y) == 1 || std::fabs(dir.z) == 1)
+      {
+        ASSERT_EQ(img.Label[0], 1) << "an axis ray whose sample lands on the peak";
+      }
+      if (img.Label[0])
+      {
+        const dvec3 x(img.Position[0], img.Position[1], img.Position[2]);
+        EXPECT_LE(glm::length(x - voxel), 1e-6);
+        if (l == SurfaceLocator::None)
+        {
+          EXPECT_GE(img.Stats.ZeroGradients, 1u);
+          EXPECT_NEAR(img.Normal[0], -dir.x, 1e-6);
+          EXPECT_NEAR(img.Normal[1], -dir.y, 1e-6);
+          EXPECT_NEAR(img.Normal[2], -dir.z, 1e-6);
+        }
+      }
+      // Beside the peak: nothing.
+      SingleRay(f, voxel + dvec3(0.0, 0.3, 0.2) - 6.0 * dir, dir, 30);
+      img = PrepareAndCast(rc, f);
+      CheckImage(rc, img);
+      EXPECT_EQ(img.Label[0], 0);
+    }
+  }
+}
+
+TEST(Plateau, ThresholdAlongAWholeFaceAndADegenerateRange)
+{
+  // g = 0 (x < 8), 100 (x = 8), 200 (x > 8): the level set 100 is exactly the plane x = 8.
+  Data d(17, 9, 9, ScalarType::UInt8);
+  d.FillIndex([](int i, int, int) { return i < 8 ? 0 : (i == 8 ? 100 : 200); }, [](int, int, int) { return 1; });
+  for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+  {
+    SCOPED_TRACE(Name(k));
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 255) };
+    f.Settings.Kernel = k;
+    f.Settings.Tolerance = 1e-7;
+    Parallel(f, dvec3(-3.17, 4, 4), dvec3(20, 4, 4), 4.0, 4.0, 16, 16);
+    RayCaster rc;
+    Image img = PrepareAndCast(rc, f);
+    Expect plane;
+    plane.SignedDistance = [](const dvec3& w, int) { return 8.0 - w.x; };
+    plane.Bound = 1e-5;
+    // The B-spline is not exact next to the grid's border (clamped samples): look inside.
+    if (k == Reconstruction::Trilinear)
+    {
+      const Summary s = CheckImage(rc, img, plane);
+      EXPECT_EQ(s.Checked, 256);
+    }
+    // Rays along y inside the plane x = 8: every sample is exactly on the threshold, so the
+    // whole ray is inside: a cut face where it enters (y = 0), with that face's normal.
+    for (double z : { 4.0, 4.5, 0.0 })
+    {
+      SingleRay(f, dvec3(8, -2, z), dvec3(0, 1, 0), 20);
+      img = PrepareAndCast(rc, f);
+      const Summary s = CheckImage(rc, img);
+      ASSERT_EQ(img.Label[0], 1) << "z " << z;
+      EXPECT_EQ(s.CutFaces, 1);
+      EXPECT_EQ(img.Position[0], 8.0);
+      EXPECT_NEAR(img.Position[1], 0.0, 1e-12);
+      EXPECT_NEAR(img.Normal[1], -1.f, 1e-6f);
+    }
+  }
+  // lower == upper == 100: the object is the plane itself. An aligned lattice samples it
+  // exactly (every ray hits x = 8); an unaligned one may miss it, but never hits elsewhere.
+  for (double eyeX : { -3.0, -3.123 })
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 100) };
+    f.Settings.Tolerance = 1e-7;
+    Parallel(f, dvec3(eyeX, 4, 4), dvec3(20, 4, 4), 4.0, 4.0, 16, 16);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    Expect plane;
+    plane.SignedDistance = [](const dvec3& w, int) { return 8.0 - w.x; };
+    plane.Bound = 1e-6;
+    const Summary s = CheckImage(rc, img, plane);
+    if (eyeX == -3.0)
+      EXPECT_EQ(s.Hits, 256);
+  }
+}
+
+// =============================================================================================
+// Rays along the axes, face and body diagonals, through voxel corners, edges and faces,
+// starting exactly on a voxel face and on the volume's boundary.
+
+TEST(Rays, AxesDiagonalsCornersEdgesAndFaces)
+{
+  // Linear fields: every reconstruction is exact on them (inside the B-spline's unclamped
+  // region), so each hit must be on the plane within the locator's tolerance: |sd| <= 1e-5.
+  struct Plane
+  {
+    dvec3 N; // unit normal: the object is dot(N, x - X0) >= 0
+    dvec3 X0;
+    std::vector<dvec3> Points; // points on the plane the rays go through
+  };
+  const dvec3 diag = glm::normalize(dvec3(1, 1, 1));
+  const Plane planes[] = {
+    { dvec3(1, 0, 0), dvec3(8, 8, 8), { { 8, 8, 8 }, { 8, 8, 8.5 }, { 8, 8.5, 8.5 }, { 8, 8.3, 7.9 } } },
+    { diag, dvec3(8, 8, 8), { { 8, 8, 8 }, { 7.5, 8.5, 8 }, { 8.25, 7.5, 8.25 } } },
+  };
+  std::vector<dvec3> dirs;
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z)
+        if (x || y || z)
+          dirs.push_back(glm::normalize(dvec3(x, y, z)));
+  dirs.push_back(glm::normalize(dvec3(0.3, -0.7, 0.2)));
+  int rays = 0, hits = 0;
+  for (const Plane& pl : planes)
+  {
+    Data d(17, 17, 17);
+    d.Fill([&](const dvec3& w) { return 100.0 + 20.0 * glm::dot(pl.N, w - pl.X0); }, [](const dvec3&) { return 1; });
+    Expect truth;
+    truth.SignedDistance = [&](const dvec3& w, int) { return -glm::dot(pl.N, w - pl.X0); };
+    truth.Bound = 1e-5;
+    RayCaster rc;
+    for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+      for (SurfaceLocator l : { SurfaceLocator::Linear, SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+        for (const dvec3& point : pl.Points)
+          for (const dvec3& dir : dirs)
+            for (double back : { 20.0, 3.0, 0.0 }) // from outside, from inside, from the point itself
+            {
+              Frame f = d.MakeFrame();
+              f.Objects = { Threshold(1, 100, 1e9) };
+              f.Settings.Kernel = k;
+              f.Settings.Locator = l;
+              f.Settings.Tolerance = 1e-8;
+              SingleRay(f, point - back * dir, dir, 40);
+              const Image img = PrepareAndCast(rc, f);
+              std::ostringstream what;
+              what << Name(k) << " " << Name(l) << " through (" << point.x << ", " << point.y << ", " << point.z
+                   << ") along (" << dir.x << ", " << dir.y << ", " << dir.z << ") from " << back;
+              // B-spline: only hits away from the clamped border are exact.
+              Expect e = truth;
+              if (k == Reconstruction::CubicBSpline)
+              {
+                const dvec3 x(img.Position[0], img.Position[1], img.Position[2]);
+                if (img.Label[0] && (glm::length(x - dvec3(8.0)) > 5.0))
+                  e.Bound = kInf;
+              }
+              CheckImage(rc, img, e, what.str());
+              ++rays;
+              hits += img.Label[0] != 0;
+              // A ray that starts outside the object and points into it must hit (the plane
+              // crosses the whole volume within it).
+              if (back > 0 && glm::dot(dir, pl.N) > 0)
+                EXPECT_EQ(img.Label[0], 1) << what.str();
+            }
+  }
+  EXPECT_GT(hits, rays / 3);
+  // Starting exactly on a voxel face inside the volume (x = 4), and on the volume's face x = 0.
+  Data d(17, 17, 17);
+  d.FillIndex([](int i, int, int) { return 100.0 + 20.0 * (i - 8); }, [](int, int, int) { return 1; });
+  for (double x0 : { 4.0, 0.0, -0.0 })
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    f.Settings.Tolerance = 1e-8;
+    SingleRay(f, dvec3(x0, 8.5, 8), dvec3(1, 0, 0), 40);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    CheckImage(rc, img);
+    ASSERT_EQ(img.Label[0], 1);
+    EXPECT_NEAR(img.Position[0], 8.0, 1e-6);
+  }
+}
+
+// =============================================================================================
+// Grazing rays.
+
+TEST(Grazing, TangentRaysToASphere)
+{
+  // Rays along +x whose distance b from the centre sweeps the tangent, R - 0.6 .. R + 0.3.
+  // What is guaranteed (with delta the reconstruction error bound of the sphere):
+  //  - b > R + delta: no hit (nothing is invented outside the reconstructed object);
+  //  - the chord of the ray through the sphere of radius R - delta is longer than the sample
+  //    distance: a hit (some sample lies inside, so the object cannot be missed);
+  //  - in between, hit or miss (a chord shorter than dt may fall between two samples);
+  //  - every hit, however grazing, is on the reconstructed surface: |r - R| <= delta + tol.
+  const dvec3 c(15.3, 15.6, 15.45);
+  const double R = 10;
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
+  const double delta = SphereInterpolationBound(d, R);
+  int mustHit = 0, mustMiss = 0, free = 0;
+  for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+    for (SurfaceLocator l : { SurfaceLocator::Bisection, SurfaceLocator::Illinois, SurfaceLocator::Linear })
+      for (double dt : { 0.5, 0.1 })
+        for (int orient = 0; orient < 2; ++orient)
+        {
+          SCOPED_TRACE(Name(k) + " " + Name(l) + " dt " + std::to_string(dt) + " orientation " + std::to_string(orient));
+          // orient 0: the offset along +y; 1: along an oblique direction, rays along (1, 0, 1)/sqrt 2.
+          const dvec3 dir = orient ? glm::normalize(dvec3(1, 0, 1)) : dvec3(1, 0, 0);
+          const dvec3 off = orient ? glm::normalize(dvec3(-1, 1, 1)) : dvec3(0, 1, 0);
+          const dvec3 side = glm::cross(dir, off);
+          Frame f = d.MakeFrame();
+          f.Objects = { Threshold(1, 100, 1e9) };
+          f.Settings.Kernel = k;
+          f.Settings.Locator = l;
+          f.Settings.SampleDistance = dt;
+          f.Settings.Tolerance = 1e-7;
+          const int n = 181;
+          const dvec3 mid = c + (R - 0.15) * off;
+          Parallel(f, mid - 30.0 * dir, mid + 30.0 * dir, 1e-3, 0.45, 1, n, 0.0, 60.0, off);
+          (void)side;
+          RayCaster rc;
+          const Image img = PrepareAndCast(rc, f);
+          Expect e;
+          e.SignedDistance = SphereTruth(c, R);
+          // Linear interpolation between the two samples only guarantees the bracket.
+          e.Bound = l == SurfaceLocator::Linear ? delta + dt : delta + 1e-4;
+          CheckImage(rc, img, e);
+          for (int j = 0; j < n; ++j)
+          {
+            const double ndcY = 2.0 * (j + 0.5) / n - 1.0;
+            const double b = glm::length(dvec3(UnprojectNdc(f.Camera.NdcToWorld, 0.0, ndcY, -1.0)) - c -
+              glm::dot(UnprojectNdc(f.Camera.NdcToWorld, 0.0, ndcY, -1.0) - c, dir) * dir);
+            const double rIn = R - delta;
+            const double chord = b < rIn ? 2.0 * std::sqrt(rIn * rIn - b * b) : 0.0;
+            if (b > R + delta)
+            {
+              ++mustMiss;
+              EXPECT_EQ(img.Label[j], 0) << "b - R = " << b - R;
+            }
+            else if (chord > dt * 1.0001)
+            {
+              ++mustHit;
+              EXPECT_EQ(img.Label[j], 1) << "b - R = " << b - R << ", chord " << chord;
+            }
+            else
+            {
+              ++free;
+            }
+          }
+        }
+  EXPECT_GT(mustHit, 0);
+  EXPECT_GT(mustMiss, 0);
+  EXPECT_GT(free, 0);
+}
+
+// =============================================================================================
+// Cameras: inside an object, inside the unclassified gap of nested shells, exactly on the
+// volume's boundary, near plane cutting through a surface, near plane just before the volume.
+
+TEST(Camera, InsideAnObject)
+{
+  const dvec3 c(15.3, 15.6, 15.45);
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, 10);
+  for (const dvec3 look : { dvec3(1, 0, 0), dvec3(-0.3, 0.8, 0.5), dvec3(0, 0, -1) })
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    Perspective(f, c + dvec3(0.4, -0.3, 0.2), c + 10.0 * look, 70, 0.5, 100, 24, 18);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    const Summary s = CheckImage(rc, img);
+    // Every ray starts inside: all cut faces at the near plane, at depth 0.
+    EXPECT_EQ(s.Hits, 24 * 18);
+    EXPECT_EQ(s.CutFaces, 24 * 18);
+    for (float z : img.Depth)
+      EXPECT_LE(z, 1e-6f);
+  }
+}
+
+TEST(Camera, InsideTheUnclassifiedGapOfNestedShells)
+{
+  // g = 10 (30 - r); labels 1 (16 < r <= 24), 2 (8 < r <= 16), 3 (r <= 8). Ranges with gaps:
+  // object 1 [60, 120] is 18 <= r <= 24, object 2 [150, 200] is 10 <= r <= 15; between them
+  // (15 < r < 18) nothing is classified. The camera sits at r = 16.5 in that gap: a ray hits the
+  // sphere r = 15 (object 2) if it enters it, else object 1's inner surface r = 18 (reached
+  // from above its range: its Upper bound is the threshold).
+  const dvec3 c(31.7, 32.2, 31.9);
+  Data d(64, 64, 64);
+  d.Fill([&](const dvec3& w) { return 10.0 * (30.0 - glm::length(w - c)); },
+    [&](const dvec3& w) {
+      const double r = glm::length(w - c);
+      return r <= 8 ? 3 : (r <= 16 ? 2 : (r <= 24 ? 1 : 0));
+    });
+  const double delta = 2.0 / 6.0 * 3.0 / 15.0; // SphereInterpolationBound at r = 15
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int checked = 0;
+  for (int view = 0; view < 6; ++view)
+  {
+    const dvec3 eye = c + 16.5 * glm::normalize(dvec3(u(rng), u(rng), u(rng)));
+    const dvec3 look = glm::normalize(dvec3(u(rng), u(rng), u(rng)));
+    for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+    {
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 60, 120), Threshold(2, 150, 200), Threshold(3, 230, 1000) };
+      f.Settings.Kernel = k;
+      f.Settings.Tolerance = 1e-7;
+      Perspective(f, eye, eye + look, 90, 0.01, 200, 24, 24);
+      RayCaster rc;
+      const Image img = PrepareAndCast(rc, f);
+      Expect e;
+      e.SignedDistance = [&](const dvec3& w, int label) {
+        const double r = glm::length(w - c);
+        return label == 2 ? r - 15.0 : (label == 1 ? 18.0 - r : kNaN);
+      };
+      e.Bound = delta + 1e-4;
+      const Summary s = CheckImage(rc, img, e, "view " + std::to_string(view));
+      EXPECT_EQ(s.CutFaces, 0) << "the camera is in unclassified space";
+      // The label of each pixel, from the exact field (except within 0.2 of tangency).
+      const double lo[3] = { 0, 0, 0 }, hi[3] = { 63, 63, 63 };
+      for (int j = 0; j < 24; ++j)
+        for (int i = 0; i < 24; ++i)
+        {
+          const PixelRay r = RayOfPixel(f, i, j, lo, hi);
+          const dvec3 m = r.Origin - c;
+          const double closest = glm::length(m - glm::dot(m, r.Dir) * r.Dir);
+          if (std::fabs(closest - 15.0) < 0.2)
+            continue;
+          const bool inner = closest < 15.0 && glm::dot(m, r.Dir) < 0;
+          EXPECT_EQ(img.Label[std::size_t(j) * 24 + i], inner ? 2 : 1) << "pixel " << i << ", " << j;
+          ++checked;
+        }
+    }
+  }
+  EXPECT_GT(checked, 3000);
+}
+
+TEST(Camera, ExactlyOnTheVolumeBoundary)
+{
+  // A slab object x <= 5 (g = 100 + 20 (5 - x)) in 17 x 9 x 9.
+  Data d(17, 9, 9);
+  d.FillIndex([](int i, int, int) { return 100.0 + 20.0 * (5 - i); }, [](int, int, int) { return 1; });
+  // Eye on the face x = 0, looking in: every ray starts inside, cut faces exactly at x = 0.
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    Parallel(f, dvec3(0, 4, 4), dvec3(10, 4, 4), 4, 4, 16, 16);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    const Summary s = CheckImage(rc, img);
+    EXPECT_EQ(s.CutFaces, 256);
+    for (std::size_t p = 0; p < 256; ++p)
+      EXPECT_EQ(img.Position[3 * p], 0.0);
+  }
+  // Eye on a corner, perspective into the volume; eye on an edge.
+  for (const dvec3 eye : { dvec3(0, 0, 0), dvec3(0, 0, 4), dvec3(16, 8, 8) })
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    Perspective(f, eye, dvec3(8, 4, 4), 100, 1e-9, 50, 16, 16);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    Expect e;
+    e.SignedDistance = [](const dvec3& w, int) { return w.x - 5.0; };
+    e.Bound = 1e-3 * 20; // tolerance 1e-3 of the range (~320) over the slope 20
+    CheckImage(rc, img, e);
+  }
+  // Eye on the far face looking out: the ray's interval in the volume is one point.
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, -1e9, 1e9) };
+    SingleRay(f, dvec3(16, 4, 4), dvec3(1, 0, 0), 10);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    CheckImage(rc, img);
+    EXPECT_EQ(img.Label[0], 1); // the single point is inside: a cut face there
+    EXPECT_EQ(img.Position[0], 16.0);
+  }
+}
+
+TEST(Camera, NearPlaneCutsThroughASurface)
+{
+  const dvec3 c(15.3, 15.6, 15.45);
+  const double R = 10;
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
+  const double delta = SphereInterpolationBound(d, R);
+  for (int persp = 0; persp < 2; ++persp)
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    f.Settings.Tolerance = 1e-7;
+    const dvec3 eye = c - dvec3(30, 2, -1);
+    if (persp)
+      Perspective(f, eye, c, 30, 26, 100, 32, 32);
+    else
+      Parallel(f, eye, c, 12, 12, 32, 32, 26, 100);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    Expect e;
+    e.SignedDistance = SphereTruth(c, R);
+    e.Bound = delta + 1e-4;
+    const Summary s = CheckImage(rc, img, e);
+    const double lo[3] = { 0, 0, 0 }, hi[3] = { 31, 31, 31 };
+    int inside = 0, nearSurface = 0;
+    for (int j = 0; j < 32; ++j)
+      for (int i = 0; i < 32; ++i)
+      {
+        const std::size_t p = std::size_t(j) * 32 + i;
+        const PixelRay r = RayOfPixel(f, i, j, lo, hi);
+        const double rn = glm::length(r.Origin - c);
+        nearSurface += rn < R + delta;
+        if (rn < R - delta)
+        {
+          // The near plane is inside the sphere: the cut face at the near plane, depth 0.
+          ++inside;
+          ASSERT_EQ(img.Label[p], 1);
+          EXPECT_LE(glm::length(dvec3(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]) - r.Origin), 1e-9);
+          EXPECT_LE(img.Depth[p], 1e-6f);
+        }
+      }
+    EXPECT_GT(inside, 100);
+    // Where the near plane is within the interpolation error of the surface, either may happen.
+    EXPECT_GE(s.CutFaces, inside);
+    EXPECT_LE(s.CutFaces, nearSurface);
+  }
+}
+
+TEST(Camera, NearPlaneWithinOneSampleBeforeTheVolume)
+{
+  // A small object in the first macro-cell of a 20^3 volume (3 cells per axis): rays that miss
+  // it skip the empty cells, and those along the axes end in the last (or, going -x, the
+  // first) cell, which reaches to infinity. With the near plane less than one sample before
+  // the volume (first lattice index k0 = 1) and after it (k0 = 0, 3) every render must end,
+  // with the samples bounded and the image equal to the one without skipping.
+  const dvec3 c(4.2, 4.1, 4.3);
+  Data d = SphereField(20, 20, 20, dmat4(1.0), c, 2.5);
+  for (const dvec3 dir : { dvec3(1, 0, 0), dvec3(-1, 0, 0), dvec3(0, 0, 1), dvec3(0, 1, 0) })
+  {
+    for (double gap : { 0.3, 0.5, 0.0, 1.3 })
+    {
+      SCOPED_TRACE("dir " + std::to_string(dir.x) + " " + std::to_string(dir.y) + " " + std::to_string(dir.z) +
+        ", near plane " + std::to_string(gap) + " before the volume");
+      // The volume spans [0, 19] on each axis; the eye is `gap` before its entry face.
+      const dvec3 centre(9.5, 9.5, 9.5);
+      const dvec3 entry = centre - 9.5 * dir;
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 100, 1e9) };
+      f.Settings.SampleDistance = 0.5;
+      Parallel(f, entry - gap * dir, entry + 30.0 * dir, 9.6, 9.6, 20, 20, 0.0, 40.0);
+      RayCaster rc;
+      const Image skipped = PrepareAndCast(rc, f);
+      CheckImage(rc, skipped);
+      EXPECT_GT(skipped.Stats.SkippedCells, 0u);
+      f.Settings.EmptySpaceSkipping = false;
+      const Image full = PrepareAndCast(rc, f);
+      CheckImage(rc, full);
+      ExpectBitIdentical(skipped, full, "skipping changes nothing");
+    }
+  }
+}
+
+// =============================================================================================
+// Bounds of every loop.
+
+TEST(Bounds, TinySampleDistanceIsCappedPerRay)
+{
+  // dt = 1e-9 voxel: 1.6e10 lattice points on the ray; the march is capped at 2^24 + 3 samples.
+  Data d(16, 16, 16);
+  d.FillIndex([](int, int, int) { return 0; }, [](int, int, int) { return 0; });
+  Frame f = d.MakeFrame();
+  f.Objects = { Threshold(1, 100, 1e9) };
+  f.Settings.SampleDistance = 1e-9;
+  f.Settings.EmptySpaceSkipping = false;
+  SingleRay(f, dvec3(-1, 7.5, 7.5), dvec3(1, 0, 0), 40);
+  RayCaster rc;
+  const Image img = PrepareAndCast(rc, f);
+  CheckImage(rc, img);
+  EXPECT_LE(img.Stats.Samples, (std::uint64_t(1) << 24) + 3);
+}
+
+TEST(RootFind, EpsilonFarBelowFloatPrecisionTerminatesInTheBracket)
+{
+  // f evaluated in float, like the kernels' interpolation: piecewise constant near its root.
+  auto f = [](double s) { return double(0.3f + float(s) * 0.4f) - 0.5; };
+  // The float root: the first s where f >= 0.
+  for (double minWidth : { 1e-7, 0.0 })
+  {
+    SCOPED_TRACE("minWidth " + std::to_string(minWidth));
+    const int maxSteps = minWidth > 0 ? 1000000 : 2000;
+    const RootResult b = Bisect(f, 1e-30, maxSteps, minWidth);
+    const RootResult il = Illinois(f, f(0), f(1), 1e-30, maxSteps, minWidth);
+    for (const RootResult& r : { b, il })
+    {
+      EXPECT_GE(r.S, 0.0);
+      EXPECT_LE(r.S, 1.0);
+      EXPECT_LE(r.Steps, maxSteps);
+      // The result is in a sign-change bracket of the float function, at most a bracket
+      // width (or, for minWidth 0, one double step of the float jump) from the jump.
+      const double w = std::max(minWidth, 1e-12);
+      // (f is exactly 0 on a plateau of one float step around its root: <= 0, not < 0.)
+      EXPECT_LE(f(r.S - 2 * w), 0.0);
+      EXPECT_GE(f(r.S + 2 * w), 0.0);
+    }
+    if (minWidth > 0)
+    {
+      EXPECT_LE(b.Steps, 25) << "bisection ends at the bracket width";
+      EXPECT_LE(il.Steps, 200) << "Illinois ends at the bracket width";
+    }
+  }
+  // In the kernel: epsilon 1e-300 (0 in float) and 1e-30, a million steps allowed.
+  const dvec3 c(15.3, 15.6, 15.45);
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, 10);
+  for (SurfaceLocator l : { SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+    for (double eps : { 1e-300, 1e-30 })
+    {
+      SCOPED_TRACE(Name(l) + " eps " + std::to_string(eps));
+      Frame fr = d.MakeFrame();
+      fr.Objects = { Threshold(1, 100, 1e9) };
+      fr.Settings.Locator = l;
+      fr.Settings.Tolerance = eps;
+      fr.Settings.MaxRefinementSteps = 1000000;
+      Parallel(fr, c - dvec3(30, 7, 3), c, 11, 11, 24, 24);
+      RayCaster rc;
+      const Image img = PrepareAndCast(rc, fr);
+      Expect e;
+      e.SignedDistance = SphereTruth(c, 10);
+      e.Bound = SphereInterpolationBound(d, 10) + 1e-5;
+      const Summary s = CheckImage(rc, img, e);
+      ASSERT_GT(s.Hits, 100);
+      EXPECT_LE(double(img.Stats.RefinementSteps), 64.0 * img.Stats.Hits) << "steps per surface";
+    }
+}
+
 
 } // namespace
