@@ -65,6 +65,8 @@ struct ArrayView
   vtkSmartPointer<vtkDataArray> Converted;
   vtkDataArray* Read = nullptr; // what the view points into: Source or Converted
   int Component = 0;
+  double Scale = 1;                // gray values: Read = Source x Scale (a power of two)
+  std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
 
   bool Update(vtkDataArray* source)
   {
@@ -76,21 +78,80 @@ struct ArrayView
     this->SourceTime = source->GetMTime();
     this->Converted = nullptr;
     this->Read = source;
+    this->Scale = 1;
+    this->Ranks.clear();
     return true;
   }
 
-  void ConvertTo(int vtkType)
+  void ConvertTo(int vtkType, double scale = 1)
   {
     this->Converted.TakeReference(vtkDataArray::CreateDataArray(vtkType));
     const vtkIdType n = this->Source->GetNumberOfTuples();
     this->Converted->SetNumberOfTuples(n);
     for (vtkIdType i = 0; i < n; ++i)
     {
-      this->Converted->SetTuple1(i, this->Source->GetComponent(i, this->Component));
+      this->Converted->SetTuple1(i, scale * this->Source->GetComponent(i, this->Component));
     }
     this->Read = this->Converted;
+    this->Scale = scale;
+  }
+
+  /// Labels whose values span too much for a dense lookup table (or exceed a 32-bit integer)
+  /// become the index of their value among the distinct values of the map. False if there
+  /// are more than `maxDistinct` distinct values.
+  bool Compact(std::size_t maxDistinct)
+  {
+    const vtkIdType n = this->Source->GetNumberOfTuples();
+    std::vector<std::int64_t> values(static_cast<std::size_t>(n));
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      values[std::size_t(i)] = static_cast<std::int64_t>(this->Source->GetComponent(i, this->Component));
+    }
+    std::vector<std::int64_t> ranks = values;
+    std::sort(ranks.begin(), ranks.end());
+    ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+    if (ranks.size() > maxDistinct)
+    {
+      return false;
+    }
+    this->Converted.TakeReference(vtkDataArray::CreateDataArray(VTK_INT));
+    this->Converted->SetNumberOfTuples(n);
+    int* out = static_cast<int*>(this->Converted->GetVoidPointer(0));
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      out[i] = int(std::lower_bound(ranks.begin(), ranks.end(), values[std::size_t(i)]) - ranks.begin());
+    }
+    this->Ranks = std::move(ranks);
+    this->Read = this->Converted;
+    return true;
+  }
+
+  /// The value the core sees for a label, or -1 if the label does not occur in a compacted map.
+  std::int64_t CoreLabel(std::int64_t label) const
+  {
+    if (this->Ranks.empty())
+    {
+      return label;
+    }
+    const auto it = std::lower_bound(this->Ranks.begin(), this->Ranks.end(), label);
+    return it != this->Ranks.end() && *it == label ? std::int64_t(it - this->Ranks.begin()) : -1;
   }
 };
+
+/// Gray values are processed in float. Data whose finite values exceed 2^100 in magnitude
+/// (beyond, differences of float values may overflow) are scaled by a power of two, exactly,
+/// and the objects' ranges with them: the classification does not change.
+double GrayScaleFor(vtkDataArray* gray)
+{
+  double r[2];
+  gray->GetFiniteRange(r, 0);
+  const double m = std::max(std::fabs(r[0]), std::fabs(r[1]));
+  if (!(m > std::ldexp(1.0, 100)) || !std::isfinite(m))
+  {
+    return 1;
+  }
+  return std::ldexp(1.0, 100 - std::ilogb(m) - 1);
+}
 
 bool InPlaceGray(int type, avol::ScalarType& out)
 {
@@ -326,24 +387,35 @@ std::string FrameBuilder::Arrays(
   {
     changed = true;
     avol::ScalarType t;
-    if (!InPlaceGray(gray->GetDataType(), t) || !gray->HasStandardMemoryLayout())
+    const double scale = GrayScaleFor(gray);
+    if (!InPlaceGray(gray->GetDataType(), t) || !gray->HasStandardMemoryLayout() || scale != 1)
     {
-      this->Impl.Gray.ConvertTo(VTK_FLOAT);
+      this->Impl.Gray.ConvertTo(VTK_FLOAT, scale);
     }
   }
   if (this->Impl.Labels.Update(labels))
   {
     changed = true;
     avol::LabelType t;
-    if (!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout())
+    double r[2];
+    labels->GetRange(r, 0);
+    if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
     {
-      double r[2];
-      labels->GetRange(r, 0);
-      if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
+      // The Label image reports labels as 32-bit integers.
+      this->Impl.Labels = ArrayView();
+      return "label values beyond the range of a 32-bit integer are not supported";
+    }
+    if (r[1] - r[0] > double(1 << 24))
+    {
+      // A dense lookup table would be too large: the labels' ranks among the distinct values.
+      if (!this->Impl.Labels.Compact(std::size_t(1) << 24))
       {
         this->Impl.Labels = ArrayView();
-        return "label values beyond the range of a 32-bit integer are not supported";
+        return "the label map holds more than 2^24 distinct labels";
       }
+    }
+    else if (!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout())
+    {
       this->Impl.Labels.ConvertTo(VTK_INT);
     }
   }
@@ -516,13 +588,22 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   this->Lights(ren, frame);
 
   frame.Objects.clear();
+  const ArrayView& labels = this->Impl.Labels;
+  const double grayScale = this->Impl.Gray.Scale;
   for (int i = 0; i < table->GetNumberOfObjects(); ++i)
   {
     const vtkAttributedObjectTable::Entry* e = table->GetEntry(i);
     avol::ObjectDesc d;
-    d.Label = e->Label;
-    d.Lower = e->Lower;
-    d.Upper = e->Upper;
+    d.Label = labels.CoreLabel(e->Label);
+    d.ReportedLabel = e->Label;
+    if (d.Label < 0)
+    {
+      continue; // a label absent from a compacted map: nothing of it can be drawn
+    }
+    // Ranges in the units of the values the core reads (scaled data: see GrayScaleFor).
+    const double scale = e->Volume == 0 ? grayScale : 1.0;
+    d.Lower = e->Lower * scale;
+    d.Upper = e->Upper * scale;
     d.Volume = e->Volume;
     d.Manual = e->Manual;
     d.Visible = e->Visible;

@@ -70,7 +70,11 @@ struct LabelView
 /// classification volume Volume, or (Manual) by the interpolated binary label indicator.
 struct ObjectDesc
 {
-  std::int64_t Label = 0;
+  std::int64_t Label = 0;         // the value in the label map
+  /// The value written to the Label image, if not Label (the VTK layer compacts label maps
+  /// whose values span too much, and reports the original labels).
+  static constexpr std::int64_t SameAsLabel = INT64_MIN;
+  std::int64_t ReportedLabel = SameAsLabel;
   double Lower = 0, Upper = 0;
   int Volume = 0;
   bool Manual = false;

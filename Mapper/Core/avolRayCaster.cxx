@@ -207,7 +207,7 @@ std::string RayCaster::Prepare(const Frame& frame)
     k.Diffuse = d.Diffuse;
     k.Specular = d.Specular;
     k.SpecularPower = d.SpecularPower;
-    k.Label = d.Label;
+    k.Label = d.ReportedLabel == ObjectDesc::SameAsLabel ? d.Label : d.ReportedLabel;
     this->HasManual |= o > 0 && d.Manual;
     this->MultiVolume |= d.Volume != 0;
   }

@@ -1,0 +1,599 @@
+// Stability of vtkAttributedVolumeMapper on the headless path (RenderToImage), through the VTK
+// layer: every gray scalar type at its full range, NaN and +-Inf gray values, label types at
+// their maximum, labels missing from the table, 65 535 labels in a ushort map, geometry
+// extremes (origin 1e7, spacing 1e-4 and 1e4, CT-like 0.3 x 0.3 x 5, single slice, 2 x 2 x 2),
+// bad input (clear error, no image, input untouched) and bit-identical images for 1, 2 and 8
+// threads.
+//
+// Every image must pass CheckImage: no NaN/Inf in Color, Position, Normal, Depth; Depth in
+// [0, 1]; a hit has a label of the table and a unit normal facing the viewer; a miss has zero
+// position and normal. Where the scene is a sphere, every hit lies within a stated distance of it.
+#include "vtkAttributedObjectTable.h"
+#include "vtkAttributedVolumeMapper.h"
+
+#include "vtkCamera.h"
+#include "vtkCharArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkIntArray.h"
+#include "vtkLongLongArray.h"
+#include "vtkMatrix3x3.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkRenderer.h"
+#include "vtkShortArray.h"
+#include "vtkSignedCharArray.h"
+#include "vtkSmartPointer.h"
+#include "vtkTransform.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnsignedIntArray.h"
+#include "vtkUnsignedShortArray.h"
+#include "vtkVolume.h"
+
+#include "avolVTKTestUtilities.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace
+{
+int Failures = 0;
+
+#define EXPECT(cond, ...)                                                                          \
+  do                                                                                               \
+  {                                                                                                \
+    if (!(cond))                                                                                   \
+    {                                                                                              \
+      ++Failures;                                                                                  \
+      std::printf("FAILED %s:%d: %s: ", __FILE__, __LINE__, #cond);                                \
+      std::printf(__VA_ARGS__);                                                                    \
+      std::printf("\n");                                                                           \
+    }                                                                                              \
+  } while (0)
+
+/// A sphere of radius R voxels around the grid's centre: gray value lo + (hi - lo) * s with s
+/// the voxel's coverage-like ramp (1 inside, 0 outside, linear over one voxel), label 1 within
+/// R + 2 voxels, 0 elsewhere. Values are written through SetComponent (any type).
+struct Volume
+{
+  vtkSmartPointer<vtkImageData> Image = vtkSmartPointer<vtkImageData>::New();
+  int Dims[3];
+  double R;
+  std::vector<char> NonFinite; // per voxel, filled by MarkNonFinite()
+
+  Volume(int nx, int ny, int nz, double radius, vtkDataArray* gray, vtkDataArray* labels, double lo,
+    double hi, double labelInside = 1)
+    : Dims{ nx, ny, nz }
+    , R(radius)
+  {
+    this->Image->SetDimensions(nx, ny, nz);
+    const vtkIdType n = vtkIdType(nx) * ny * nz;
+    gray->SetName("Gray");
+    gray->SetNumberOfComponents(1);
+    gray->SetNumberOfTuples(n);
+    labels->SetName("Labels");
+    labels->SetNumberOfComponents(1);
+    labels->SetNumberOfTuples(n);
+    vtkIdType p = 0;
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i, ++p)
+        {
+          const double r = std::sqrt(this->Dist2(i, j, k));
+          const double s = std::min(1.0, std::max(0.0, radius - r + 0.5));
+          gray->SetComponent(p, 0, lo * (1 - s) + hi * s); // hi - lo may overflow
+          labels->SetComponent(p, 0, r <= radius + 2 ? labelInside : 0);
+        }
+    this->Image->GetPointData()->SetScalars(gray);
+    this->Image->GetPointData()->AddArray(labels);
+  }
+  double Dist2(double i, double j, double k) const
+  {
+    const double c[3] = { 0.5 * (this->Dims[0] - 1), 0.5 * (this->Dims[1] - 1), 0.5 * (this->Dims[2] - 1) };
+    return (i - c[0]) * (i - c[0]) + (j - c[1]) * (j - c[1]) + (k - c[2]) * (k - c[2]);
+  }
+  void MarkNonFinite()
+  {
+    vtkDataArray* g = this->Image->GetPointData()->GetScalars();
+    this->NonFinite.resize(std::size_t(g->GetNumberOfTuples()));
+    for (vtkIdType p = 0; p < g->GetNumberOfTuples(); ++p)
+      this->NonFinite[std::size_t(p)] = !std::isfinite(g->GetComponent(p, 0));
+  }
+  /// Whether a non-finite voxel is within one cell of the cell holding index point x (a ray
+  /// that enters the object through non-finite cells finds its surface at the first finite
+  /// sample, within one sample distance past them).
+  bool InNonFiniteCell(const double x[3]) const
+  {
+    if (this->NonFinite.empty())
+      return false;
+    int b[3];
+    for (int a = 0; a < 3; ++a)
+      b[a] = std::max(0, std::min(int(std::floor(x[a])), this->Dims[a] - 2));
+    for (int k = std::max(b[2] - 1, 0); k <= std::min(b[2] + 2, this->Dims[2] - 1); ++k)
+      for (int j = std::max(b[1] - 1, 0); j <= std::min(b[1] + 2, this->Dims[1] - 1); ++j)
+        for (int i = std::max(b[0] - 1, 0); i <= std::min(b[0] + 2, this->Dims[0] - 1); ++i)
+          if (this->NonFinite[std::size_t(i + this->Dims[0] * (j + std::size_t(this->Dims[1]) * k))])
+            return true;
+    return false;
+  }
+  /// Index-space distance of a world point from the sphere's surface; 0 for a point next to
+  /// a non-finite voxel (no bound holds there but finiteness).
+  double SurfaceDistance(const double w[3]) const
+  {
+    double x[3];
+    this->Image->TransformPhysicalPointToContinuousIndex(w, x);
+    if (this->InNonFiniteCell(x))
+      return 0;
+    return std::sqrt(this->Dist2(x[0], x[1], x[2])) - this->R;
+  }
+};
+
+struct Renderer
+{
+  vtkNew<vtkAttributedObjectTable> Table;
+  vtkNew<vtkAttributedVolumeMapper> Mapper;
+  vtkNew<vtkVolume> Prop;
+  vtkNew<vtkRenderer> Ren;
+  vtkNew<avol::vtktest::ErrorObserver> Errors;
+
+  Renderer()
+  {
+    this->Mapper->SetObjectTable(this->Table);
+    this->Mapper->SetLabelArrayName("Labels");
+    this->Mapper->AddObserver(vtkCommand::ErrorEvent, this->Errors);
+    this->Prop->SetMapper(this->Mapper);
+    this->Ren->AddVolume(this->Prop);
+  }
+  /// An oblique camera on the image's centre that sees all of it.
+  void Look(vtkImageData* image, bool parallel = true)
+  {
+    double b[6];
+    image->GetBounds(b);
+    const double c[3] = { 0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]) };
+    const double d = std::sqrt((b[1] - b[0]) * (b[1] - b[0]) + (b[3] - b[2]) * (b[3] - b[2]) +
+                       (b[5] - b[4]) * (b[5] - b[4])) + 1e-300;
+    vtkCamera* cam = this->Ren->GetActiveCamera();
+    cam->SetParallelProjection(parallel);
+    cam->SetFocalPoint(c);
+    cam->SetPosition(c[0] - 1.7 * d, c[1] - 0.9 * d, c[2] + 1.1 * d);
+    cam->SetViewUp(0, 0, 1);
+    cam->SetParallelScale(0.55 * d);
+    cam->SetViewAngle(30);
+    this->Ren->ResetCameraClippingRange(b);
+  }
+};
+
+struct Result
+{
+  bool Rendered = false;
+  int Hits = 0;
+  double MaxSurfaceDistance = 0; // index space, over the hits
+  double Worst[3] = { 0, 0, 0 };  // the world position of that hit
+  vtkSmartPointer<vtkImageData> Image;
+};
+
+/// Renders, and checks what must hold for any input.
+Result RenderAndCheck(Renderer& r, const std::string& what, int size = 48,
+  const Volume* sphere = nullptr, vtkImageData* input = nullptr)
+{
+  Result res;
+  res.Image = vtkSmartPointer<vtkImageData>::New();
+  res.Rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, res.Image);
+  if (!res.Rendered)
+  {
+    return res;
+  }
+  vtkPointData* pd = res.Image->GetPointData();
+  auto* color = vtkUnsignedCharArray::SafeDownCast(pd->GetArray("Color"));
+  auto* pos = vtkDoubleArray::SafeDownCast(pd->GetArray("Position"));
+  auto* nrm = vtkFloatArray::SafeDownCast(pd->GetArray("Normal"));
+  auto* lab = vtkIntArray::SafeDownCast(pd->GetArray("Label"));
+  auto* dep = vtkFloatArray::SafeDownCast(pd->GetArray("Depth"));
+  EXPECT(color && pos && nrm && lab && dep, "%s: the output arrays", what.c_str());
+  if (!(color && pos && nrm && lab && dep))
+  {
+    return res;
+  }
+  (void)input;
+  int bad = 0;
+  for (vtkIdType p = 0; p < vtkIdType(size) * size; ++p)
+  {
+    const double* x = pos->GetPointer(3 * p);
+    const float* n = nrm->GetPointer(3 * p);
+    const float z = dep->GetValue(p);
+    const int l = lab->GetValue(p);
+    bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]) && std::isfinite(n[0]) &&
+      std::isfinite(n[1]) && std::isfinite(n[2]) && z >= 0 && z <= 1;
+    if (l != 0 || z < 1)
+    {
+      ++res.Hits;
+      const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+      ok = ok && std::fabs(len - 1) <= 1e-5 && r.Table->HasLabel(l) && z < 1;
+      if (ok && sphere)
+      {
+        const double e = std::fabs(sphere->SurfaceDistance(x));
+        if (e > res.MaxSurfaceDistance)
+        {
+          res.MaxSurfaceDistance = e;
+          std::copy(x, x + 3, res.Worst);
+        }
+      }
+    }
+    else
+    {
+      ok = ok && x[0] == 0 && x[1] == 0 && x[2] == 0 && n[0] == 0 && n[1] == 0 && n[2] == 0;
+    }
+    if (!ok && bad++ < 3)
+    {
+      std::printf("FAILED %s: pixel %lld: label %d depth %g position %g %g %g normal %g %g %g\n",
+        what.c_str(), static_cast<long long>(p), l, z, x[0], x[1], x[2], n[0], n[1], n[2]);
+    }
+  }
+  Failures += bad > 0;
+  return res;
+}
+
+/// A checksum of an array's values, to prove that rendering does not modify the input.
+double Checksum(vtkDataArray* a)
+{
+  double s = 0;
+  for (vtkIdType i = 0; i < a->GetNumberOfValues(); ++i)
+  {
+    const double v = a->GetComponent(i / a->GetNumberOfComponents(), int(i % a->GetNumberOfComponents()));
+    s = s * 1.000001 + (std::isnan(v) ? 7.0 : (std::isinf(v) ? (v > 0 ? 11.0 : 13.0) : v * 1e-300));
+  }
+  return s;
+}
+
+void CheckSphere(Renderer& r, const Volume& v, const std::string& what, double bound, int minHits = 150)
+{
+  const vtkMTimeType mtime = v.Image->GetMTime();
+  const double sum = Checksum(v.Image->GetPointData()->GetScalars());
+  const Result res = RenderAndCheck(r, what, 48, &v);
+  EXPECT(res.Rendered, "%s: renders (error: %s)", what.c_str(), r.Errors->Message.c_str());
+  EXPECT(res.Hits >= minHits, "%s: %d hits", what.c_str(), res.Hits);
+  EXPECT(res.MaxSurfaceDistance <= bound, "%s: a hit %g voxel from the sphere (bound %g) at %g %g %g",
+    what.c_str(), res.MaxSurfaceDistance, bound, res.Worst[0], res.Worst[1], res.Worst[2]);
+  EXPECT(v.Image->GetMTime() == mtime && Checksum(v.Image->GetPointData()->GetScalars()) == sum,
+    "%s: the input is unchanged", what.c_str());
+  std::printf("%-48s %5d hits, max distance from the sphere %.4f voxel\n", what.c_str(), res.Hits,
+    res.MaxSurfaceDistance);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every gray type at its full range; the threshold at the middle of the range.
+template <class A>
+void FullRange(const char* name)
+{
+  using T = typename A::ValueType;
+  const double lo = double(std::numeric_limits<T>::lowest()), hi = double(std::numeric_limits<T>::max());
+  vtkNew<A> gray;
+  vtkNew<vtkUnsignedCharArray> labels;
+  Volume v(24, 24, 24, 7.3, gray, labels, lo, hi);
+  Renderer r;
+  const double mid = 0.5 * lo + 0.5 * hi;
+  r.Table->SetObject(1, "sphere", mid, hi, 1, 0.8, 0.6);
+  r.Mapper->SetInputDataObject(v.Image);
+  r.Look(v.Image);
+  // Integer types: rounding of the ramp's values; the surface is at the 0.5 level.
+  CheckSphere(r, v, std::string("full-range ") + name, 0.3);
+}
+
+// Labels at the maximum of their type.
+template <class A>
+void LabelAtMaximum(const char* name)
+{
+  using T = typename A::ValueType;
+  const double top = double(std::numeric_limits<T>::max());
+  vtkNew<vtkUnsignedCharArray> gray;
+  vtkNew<A> labels;
+  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200, top);
+  Renderer r;
+  r.Table->SetObject(vtkIdType(top), "top label", 100, 255, 1, 0.8, 0.6);
+  r.Mapper->SetInputDataObject(v.Image);
+  r.Look(v.Image);
+  const std::string what = std::string("label ") + std::to_string(static_cast<long long>(top)) + " (" + name + ")";
+  if (top > VTK_INT_MAX)
+  {
+    // Documented: label values must fit a 32-bit signed integer; beyond, a clear error.
+    vtkNew<vtkImageData> out;
+    EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 16, 16, out) && r.Errors->Errors == 1 &&
+        r.Errors->Message.find("32-bit") != std::string::npos,
+      "%s: refused with a clear error (got \"%s\")", what.c_str(), r.Errors->Message.c_str());
+    std::printf("%-48s error: %s", what.c_str(), r.Errors->Message.c_str());
+    return;
+  }
+  CheckSphere(r, v, what, 0.3);
+}
+} // namespace
+
+int TestAttributedVolumeMapperStability(int, char*[])
+{
+  FullRange<vtkUnsignedCharArray>("unsigned char");
+  FullRange<vtkSignedCharArray>("signed char");
+  FullRange<vtkShortArray>("short");
+  FullRange<vtkUnsignedShortArray>("unsigned short");
+  FullRange<vtkIntArray>("int");
+  FullRange<vtkUnsignedIntArray>("unsigned int");
+  FullRange<vtkFloatArray>("float");
+  FullRange<vtkDoubleArray>("double");
+
+  LabelAtMaximum<vtkUnsignedCharArray>("unsigned char");
+  LabelAtMaximum<vtkUnsignedShortArray>("unsigned short");
+  LabelAtMaximum<vtkShortArray>("short");
+  LabelAtMaximum<vtkIntArray>("int");
+  LabelAtMaximum<vtkUnsignedIntArray>("unsigned int");
+
+  // NaN and +-Inf gray values: a shell of them around the sphere, and single NaN voxels on
+  // its surface. Samples whose neighbourhood holds a non-finite value are not classified by
+  // them: no NaN pixel, and hits stay on the sphere or its non-finite voxels' cells.
+  for (const double bad : { std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+         -std::numeric_limits<double>::infinity() })
+  {
+    for (int type : { VTK_FLOAT, VTK_DOUBLE })
+    {
+      vtkSmartPointer<vtkDataArray> gray;
+      gray.TakeReference(vtkDataArray::CreateDataArray(type));
+      vtkNew<vtkUnsignedCharArray> labels;
+      Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+      for (vtkIdType p = 0; p < gray->GetNumberOfTuples(); ++p)
+      {
+        const int i = int(p % 24), j = int(p / 24 % 24), k = int(p / 576);
+        const double d = std::sqrt(v.Dist2(i, j, k));
+        if (d > 10.5 || (p % 97 == 0 && std::fabs(d - 7.3) < 1))
+        {
+          gray->SetComponent(p, 0, bad);
+        }
+      }
+      v.MarkNonFinite();
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 100, 1e30, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image);
+      const std::string what = std::string(std::isnan(bad) ? "NaN" : (bad > 0 ? "+Inf" : "-Inf")) +
+        " gray values (" + (type == VTK_FLOAT ? "float" : "double") + ")";
+      // Hits in cells with a non-finite corner are only checked for finiteness.
+      CheckSphere(r, v, what, 0.3, 100);
+    }
+  }
+
+  // Labels missing from the table, and 65 535 distinct labels in a ushort map: the sphere
+  // carries 1 + (voxel index % 65535), every label in the table with the same range.
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedShortArray> labels;
+    Volume v(48, 48, 48, 15.3, gray, labels, 0, 200);
+    for (vtkIdType p = 0; p < labels->GetNumberOfTuples(); ++p)
+    {
+      if (labels->GetValue(p))
+        labels->SetValue(p, static_cast<unsigned short>(1 + p % 65535));
+    }
+    Renderer r;
+    for (int l = 1; l <= 65535; ++l)
+      r.Table->SetObject(l, "l", 100, 255, 1, 0.8, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    r.Look(v.Image);
+    CheckSphere(r, v, "65535 labels in a ushort map", 0.3);
+    // Every odd label removed from the table: those voxels are unclassified, yet nothing else
+    // changes (hits stay on the sphere, fewer of them).
+    for (int l = 1; l <= 65535; l += 2)
+      r.Table->RemoveObject(l);
+    CheckSphere(r, v, "half of the labels missing from the table", 0.3, 50);
+  }
+
+  // Geometry extremes.
+  struct Geometry
+  {
+    const char* Name;
+    double Origin[3], Spacing[3];
+    int Dims[3];
+    double Bound;
+    int MinHits;
+  };
+  const Geometry geometries[] = {
+    { "origin 1e7 mm", { 1e7, -1e7, 1e7 }, { 1, 1, 1 }, { 24, 24, 24 }, 0.3, 150 },
+    { "spacing 1e-4", { 0, 0, 0 }, { 1e-4, 1e-4, 1e-4 }, { 24, 24, 24 }, 0.3, 150 },
+    { "spacing 1e4", { 0, 0, 0 }, { 1e4, 1e4, 1e4 }, { 24, 24, 24 }, 0.3, 150 },
+    { "spacing 0.3 x 0.3 x 5 (CT slices)", { -5, 3, 100 }, { 0.3, 0.3, 5 }, { 24, 24, 24 }, 0.3, 30 },
+  };
+  for (const Geometry& g : geometries)
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(g.Dims[0], g.Dims[1], g.Dims[2], 7.3, gray, labels, 0, 200);
+    v.Image->SetOrigin(g.Origin);
+    v.Image->SetSpacing(g.Spacing);
+    for (bool parallel : { true, false })
+    {
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image, parallel);
+      CheckSphere(r, v, std::string(g.Name) + (parallel ? ", parallel" : ", perspective"), g.Bound, g.MinHits);
+    }
+  }
+  // A direction matrix with a vtkVolume user matrix.
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+    const double c = std::cos(0.7), s = std::sin(0.7);
+    const double dir[9] = { c, -s, 0, s * 0.6, c * 0.6, -0.8, s * 0.8, c * 0.8, 0.6 };
+    v.Image->SetDirectionMatrix(dir);
+    v.Image->SetSpacing(0.9, 1.1, 1.3);
+    Renderer r;
+    r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    vtkNew<vtkTransform> t;
+    t->Translate(10, -4, 3);
+    t->RotateWXYZ(25, 1, 2, 3);
+    r.Prop->SetUserTransform(t);
+    // The camera on the moved image: look at the transformed centre.
+    double b[6];
+    r.Prop->GetBounds(b);
+    vtkNew<vtkImageData> box;
+    box->SetOrigin(b[0], b[2], b[4]);
+    box->SetDimensions(2, 2, 2);
+    box->SetSpacing(b[1] - b[0], b[3] - b[2], b[5] - b[4]);
+    r.Look(box);
+    // Hits are in world space: bring them back through the user matrix for the distance.
+    Result res = RenderAndCheck(r, "direction matrix + user matrix");
+    EXPECT(res.Rendered && res.Hits > 30, "direction matrix + user matrix: %d hits", res.Hits);
+    vtkNew<vtkMatrix4x4> inv;
+    vtkMatrix4x4::Invert(r.Prop->GetMatrix(), inv);
+    auto* pos = vtkDoubleArray::SafeDownCast(res.Image->GetPointData()->GetArray("Position"));
+    auto* lab = vtkIntArray::SafeDownCast(res.Image->GetPointData()->GetArray("Label"));
+    double worst = 0;
+    for (vtkIdType p = 0; pos && lab && p < lab->GetNumberOfTuples(); ++p)
+    {
+      if (!lab->GetValue(p))
+        continue;
+      double x[4] = { pos->GetComponent(p, 0), pos->GetComponent(p, 1), pos->GetComponent(p, 2), 1 };
+      inv->MultiplyPoint(x, x);
+      worst = std::max(worst, std::fabs(v.SurfaceDistance(x)));
+    }
+    EXPECT(worst <= 0.3, "direction matrix + user matrix: a hit %g voxel from the sphere", worst);
+    std::printf("%-48s %5d hits, max distance from the sphere %.4f voxel\n", "direction + user matrix",
+      res.Hits, worst);
+  }
+  // Degenerate grids: a single slice and 2 x 2 x 2 volumes; one-voxel objects.
+  {
+    for (const int nz : { 1, 2 })
+    {
+      vtkNew<vtkUnsignedCharArray> gray;
+      vtkNew<vtkUnsignedCharArray> labels;
+      Volume v(nz == 1 ? 16 : 2, nz == 1 ? 16 : 2, nz, 0.0, gray, labels, 0, 200);
+      for (vtkIdType p = 0; p < gray->GetNumberOfTuples(); ++p)
+      {
+        gray->SetValue(p, p == (nz == 1 ? 7 * 16 + 7 : 0) ? 200 : 0); // one voxel
+        labels->SetValue(p, 1);
+      }
+      Renderer r;
+      r.Table->SetObject(1, "voxel", 100, 255, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image, nz == 2);
+      const std::string what = nz == 1 ? "single slice, one-voxel object" : "2 x 2 x 2 volume, one-voxel object";
+      const Result res = RenderAndCheck(r, what);
+      EXPECT(res.Rendered, "%s: renders (%s)", what.c_str(), r.Errors->Message.c_str());
+      std::printf("%-48s %5d hits\n", what.c_str(), res.Hits);
+      // The whole grid as one object: everything visible is the grid's own box/slab.
+      r.Table->SetRange(1, 0, 255);
+      const Result all = RenderAndCheck(r, what + ", all inside");
+      EXPECT(all.Rendered && all.Hits > 0, "%s, all inside: %d hits", what.c_str(), all.Hits);
+    }
+  }
+
+  // Bad input: a clear error, no image, nothing modified, and the next good frame renders.
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+    Renderer r;
+    r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    r.Look(v.Image);
+    struct Bad
+    {
+      const char* What;
+      std::function<void()> Break, Repair;
+      const char* Message;
+    };
+    vtkNew<vtkFloatArray> floatLabels;
+    floatLabels->DeepCopy(labels);
+    floatLabels->SetName("FloatLabels");
+    v.Image->GetPointData()->AddArray(floatLabels);
+    vtkNew<vtkIntArray> twoComponents;
+    twoComponents->SetName("Pairs");
+    twoComponents->SetNumberOfComponents(2);
+    twoComponents->SetNumberOfTuples(labels->GetNumberOfTuples());
+    twoComponents->Fill(1);
+    v.Image->GetPointData()->AddArray(twoComponents);
+    vtkNew<vtkImageData> smallLabels;
+    smallLabels->SetDimensions(12, 12, 12);
+    smallLabels->AllocateScalars(VTK_UNSIGNED_CHAR, 1);
+    const Bad cases[] = {
+      { "no label array", [&] { r.Mapper->SetLabelArrayName("Nothing"); },
+        [&] { r.Mapper->SetLabelArrayName("Labels"); }, "no label point array" },
+      { "float labels", [&] { r.Mapper->SetLabelArrayName("FloatLabels"); },
+        [&] { r.Mapper->SetLabelArrayName("Labels"); }, "non-integer type" },
+      { "two-component labels", [&] { r.Mapper->SetLabelArrayName("Pairs"); },
+        [&] { r.Mapper->SetLabelArrayName("Labels"); }, "one component" },
+      { "label map on another grid", [&] { r.Mapper->SetLabelMapData(smallLabels); },
+        [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "no input", [&] { r.Mapper->SetInputDataObject(nullptr); },
+        [&] { r.Mapper->SetInputDataObject(v.Image); }, "" },
+    };
+    for (const Bad& b : cases)
+    {
+      const double sum = Checksum(gray) + Checksum(labels);
+      const vtkMTimeType mtime = v.Image->GetMTime();
+      b.Break();
+      const int before = r.Errors->Errors;
+      vtkNew<vtkImageData> out;
+      const bool ok = r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out);
+      EXPECT(!ok, "%s: refused", b.What);
+      EXPECT(r.Errors->Errors > before, "%s: an ErrorEvent", b.What);
+      EXPECT(r.Errors->Message.find(b.Message) != std::string::npos, "%s: message \"%s\" names \"%s\"",
+        b.What, r.Errors->Message.c_str(), b.Message);
+      std::printf("%-48s error: %s", b.What, r.Errors->Message.c_str());
+      b.Repair();
+      EXPECT(Checksum(gray) + Checksum(labels) == sum && v.Image->GetMTime() == mtime, "%s: input unchanged",
+        b.What);
+      const Result res = RenderAndCheck(r, std::string("after ") + b.What, 48, &v);
+      EXPECT(res.Rendered && res.Hits > 150, "after %s: renders again", b.What);
+    }
+    // Bad sizes and settings.
+    vtkNew<vtkImageData> out;
+    int before = r.Errors->Errors;
+    EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 0, 32, out) && r.Errors->Errors > before, "size 0 refused");
+    before = r.Errors->Errors;
+    EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, nullptr) && r.Errors->Errors > before,
+      "no output image refused");
+  }
+
+  // Determinism: bit-identical images for 1, 2 and 8 threads, and between runs; with every
+  // effect of the effects issue that changes the per-pixel work (shadows, transparency).
+  {
+    vtkNew<vtkShortArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(40, 40, 40, 13.1, gray, labels, -1000, 1000);
+    Renderer r;
+    r.Table->SetObject(1, "sphere", 0, 1000, 1, 0.8, 0.6);
+    r.Table->SetOpacity(1, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    r.Mapper->ShadowsOn();
+    r.Look(v.Image, false);
+    std::vector<std::string> images;
+    for (int threads : { 1, 2, 8, 2, 1 })
+    {
+      r.Mapper->SetNumberOfThreads(threads);
+      const Result res = RenderAndCheck(r, "threads " + std::to_string(threads), 96, &v);
+      EXPECT(res.Rendered && res.Hits > 500, "threads %d: renders (%d hits)", threads, res.Hits);
+      std::string bytes;
+      for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
+      {
+        vtkDataArray* arr = res.Image->GetPointData()->GetArray(a);
+        bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
+          std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
+      }
+      images.push_back(bytes);
+    }
+    for (std::size_t i = 1; i < images.size(); ++i)
+      EXPECT(images[i] == images[0], "run %zu differs from the single-threaded image", i);
+    std::printf("%-48s %zu runs bit-identical\n", "threads 1, 2, 8, 2, 1", images.size());
+  }
+
+  if (Failures)
+  {
+    std::printf("%d failures\n", Failures);
+    return EXIT_FAILURE;
+  }
+  return EXIT_SUCCESS;
+}
