@@ -1,0 +1,28 @@
+# The accuracy/time benchmark (Testing/Benchmarks/run-accuracy-benchmark runs it in full and
+# plots it). ctest runs only its --smoke mode, which asserts accuracy bounds, never a time bound.
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel CommonSystem
+  RenderingCore RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2
+  FiltersCore FiltersGeneral ImagingCore IOImage)
+
+add_executable(attributedvolume-accuracy-benchmark AccuracyTimeBenchmark.cxx)
+target_link_libraries(attributedvolume-accuracy-benchmark PRIVATE
+  AttributedVolume::AttributedVolume avolcore
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
+  VTK::RenderingCore VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2
+  VTK::FiltersCore VTK::FiltersGeneral VTK::ImagingCore VTK::IOImage)
+target_include_directories(attributedvolume-accuracy-benchmark PRIVATE
+  "${PROJECT_SOURCE_DIR}/Testing/Common" "${PROJECT_SOURCE_DIR}/Filters"
+  "${PROJECT_SOURCE_DIR}/Mapper/Core")
+target_compile_options(attributedvolume-accuracy-benchmark PRIVATE -Wall -Wextra)
+vtk_module_autoinit(TARGETS attributedvolume-accuracy-benchmark MODULES
+  AttributedVolume::AttributedVolume VTK::RenderingCore VTK::RenderingOpenGL2
+  VTK::RenderingVolume VTK::RenderingVolumeOpenGL2)
+
+# Seconds: the R = 16 sphere at 128^2 with every setting and the VTK peers. The peers need an X
+# display (Testing/run-tests provides one with xvfb-run); without one their rows say why.
+add_test(NAME AttributedVolumeBenchmark-AccuracyTimeSmoke
+  COMMAND attributedvolume-accuracy-benchmark --smoke
+    --output "${CMAKE_BINARY_DIR}/Testing/Temporary/accuracy-benchmark-smoke")
+set_tests_properties(AttributedVolumeBenchmark-AccuracyTimeSmoke PROPERTIES
+  LABELS "benchmark" TIMEOUT 300)
