@@ -240,6 +240,14 @@ struct vtkAttributedVolumeMapper::Internals
   avol::Statistics Stats;
   std::vector<unsigned char> Color;
   std::vector<float> Depth, DepthLimit, WindowDepth;
+  // What the last Render drew, for Pick: its renderer, viewport and image size.
+  std::vector<double> Position;
+  std::vector<float> Normal;
+  std::vector<std::int32_t> Label;
+  vtkRenderer* DrawnFor = nullptr;
+  int DrawnViewport[4] = { 0, 0, 0, 0 }; // x, y, width, height in display pixels
+  int DrawnSize[2] = { 0, 0 };
+  double SecondsPerRay = 0; // running estimate from full frames, for the interactive LOD
 };
 
 vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
@@ -840,9 +848,20 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     return;
   }
-  const int width = std::max(1, int(std::lround(vw / this->ImageSampleDistance)));
-  const int height = std::max(1, int(std::lround(vh / this->ImageSampleDistance)));
   Internals& impl = *this->Impl;
+  double isd = this->ImageSampleDistance;
+  vtkRenderWindow* window = ren->GetRenderWindow();
+  const double rate = window ? window->GetDesiredUpdateRate() : 0;
+  if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
+  {
+    // Interaction: as many rays as fit into 1 / rate (90% of it, the rest is compositing).
+    const double rays = 0.9 / rate / impl.SecondsPerRay;
+    const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
+    isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
+  }
+  const int width = std::max(1, int(std::lround(vw / isd)));
+  const int height = std::max(1, int(std::lround(vh / isd)));
+  this->LastImageSampleDistance = isd;
 
   avol::Frame frame;
   bool dataChanged = false;
@@ -877,11 +896,19 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return;
   }
   this->LastSampleDistance = frame.Settings.SampleDistance;
-  impl.Color.assign(std::size_t(width) * height * 4, 0);
-  impl.Depth.assign(std::size_t(width) * height, 1.f);
+  const std::size_t pixels = std::size_t(width) * height;
+  impl.Color.assign(pixels * 4, 0);
+  impl.Depth.assign(pixels, 1.f);
+  impl.Position.assign(pixels * 3, 0.0);
+  impl.Normal.assign(pixels * 3, 0.f);
+  impl.Label.assign(pixels, 0);
+  impl.DrawnFor = nullptr;
   avol::Buffers out;
   out.Color = impl.Color.data();
   out.Depth = impl.Depth.data();
+  out.Position = impl.Position.data();
+  out.Normal = impl.Normal.data();
+  out.Label = impl.Label.data();
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
   this->InvokeEvent(vtkCommand::StartEvent);
@@ -892,9 +919,59 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   if (complete)
   {
     impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height);
+    impl.DrawnFor = ren;
+    const int viewport[4] = { vx, vy, vw, vh };
+    std::copy(viewport, viewport + 4, impl.DrawnViewport);
+    impl.DrawnSize[0] = width;
+    impl.DrawnSize[1] = height;
+    // Time per ray, smoothed, for the interactive image sample distance.
+    const double perRay = this->LastRenderTime / double(pixels);
+    impl.SecondsPerRay = impl.SecondsPerRay > 0 ? 0.5 * (impl.SecondsPerRay + perRay) : perRay;
   }
 }
 
+int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double displayY)
+{
+  const Internals& impl = *this->Impl;
+  this->PickedLabel = 0;
+  this->PickedHit = false;
+  std::fill(this->PickedPosition, this->PickedPosition + 3, 0.0);
+  std::fill(this->PickedNormal, this->PickedNormal + 3, 0.0);
+  if (!ren || impl.DrawnFor != ren)
+  {
+    return -1;
+  }
+  const int* v = impl.DrawnViewport;
+  const double u = (displayX - v[0]) / v[2], w = (displayY - v[1]) / v[3];
+  if (!(u >= 0 && u < 1 && w >= 0 && w < 1))
+  {
+    return 0;
+  }
+  const int i = std::min(int(u * impl.DrawnSize[0]), impl.DrawnSize[0] - 1);
+  const int j = std::min(int(w * impl.DrawnSize[1]), impl.DrawnSize[1] - 1);
+  const std::size_t p = std::size_t(j) * impl.DrawnSize[0] + i;
+  this->PickedLabel = impl.Label[p];
+  this->PickedHit = impl.Depth[p] < 1.f;
+  if (this->PickedHit)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      this->PickedPosition[k] = impl.Position[3 * p + k];
+      this->PickedNormal[k] = impl.Normal[3 * p + k];
+    }
+  }
+  return this->PickedLabel;
+}
+
+const char* vtkAttributedVolumeMapper::GetPickedName() const
+{
+  if (!this->PickedHit || !this->ObjectTable || !this->ObjectTable->HasLabel(this->PickedLabel))
+  {
+    return "";
+  }
+  const char* name = this->ObjectTable->GetName(this->PickedLabel);
+  return name ? name : "";
+}
 void vtkAttributedVolumeMapper::ReleaseGraphicsResources(vtkWindow* win)
 {
   this->Impl->Display->ReleaseGraphicsResources(win);
@@ -1020,6 +1097,10 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
+  os << indent << "AutoAdjustImageSampleDistance: " << this->AutoAdjustImageSampleDistance << "\n";
+  os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
+  os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
+  os << indent << "PickedLabel: " << this->PickedLabel << (this->PickedHit ? "" : " (no hit)") << "\n";
   os << indent << "EmptySpaceSkipping: " << this->EmptySpaceSkipping << "\n";
   os << indent << "UseReferenceKernel: " << this->UseReferenceKernel << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";

@@ -172,9 +172,39 @@ public:
   ///@}
 
   ///@{
-  /// Pixels per ray along each image axis in Render (1 = full resolution).
+  /**
+   * Pixels per ray along each image axis in Render (1 = full resolution). With
+   * AutoAdjustImageSampleDistance on (the default), while the render window asks for more
+   * than one frame per second (an interactor sets its DesiredUpdateRate during interaction)
+   * the mapper raises the image sample distance, up to MaximumImageSampleDistance, so that a
+   * frame takes about 1 / DesiredUpdateRate, from the time per ray of its previous frames; the
+   * full-quality frame follows when the interaction stops (StillUpdateRate).
+   * GetLastImageSampleDistance tells what the last frame used.
+   */
   vtkSetClampMacro(ImageSampleDistance, double, 1.0, 16.0);
   vtkGetMacro(ImageSampleDistance, double);
+  vtkSetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
+  vtkGetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
+  vtkBooleanMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
+  vtkSetClampMacro(MaximumImageSampleDistance, double, 1.0, 16.0);
+  vtkGetMacro(MaximumImageSampleDistance, double);
+  vtkGetMacro(LastImageSampleDistance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Picks the structure drawn at a display pixel of the renderer by the last Render: returns
+   * its label (0 also where no structure was drawn: GetPickedHit tells; -1 if this renderer
+   * has no frame of this mapper yet). Consistent with what was drawn, clipping and transparency included (the front-most
+   * surface that contributed to the pixel). The subvoxel surface point and its normal (world
+   * coordinates) and the object's name are kept for GetPicked*.
+   */
+  int Pick(vtkRenderer* ren, double displayX, double displayY);
+  int GetPickedLabel() const { return this->PickedLabel; }
+  bool GetPickedHit() const { return this->PickedHit; }
+  vtkGetVector3Macro(PickedPosition, double);
+  vtkGetVector3Macro(PickedNormal, double);
+  const char* GetPickedName() const;
   ///@}
 
   ///@{
@@ -302,6 +332,13 @@ protected:
   vtkTypeBool AutoAdjustSampleDistances = 1;
   double LastSampleDistance = 0;
   double ImageSampleDistance = 1.0;
+  vtkTypeBool AutoAdjustImageSampleDistance = 1;
+  double MaximumImageSampleDistance = 4.0;
+  double LastImageSampleDistance = 1.0;
+  int PickedLabel = 0;
+  bool PickedHit = false;
+  double PickedPosition[3] = { 0, 0, 0 };
+  double PickedNormal[3] = { 0, 0, 0 };
   vtkTypeBool EmptySpaceSkipping = 1;
   vtkTypeBool UseReferenceKernel = 0;
   int NumberOfThreads = 0;

@@ -1,6 +1,7 @@
 # Tests of vtkAttributedVolumeMapper.
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests NO_VALID
-  TestAttributedVolumeMapperAccuracy.cxx)
+  TestAttributedVolumeMapperAccuracy.cxx
+  TestAttributedVolumeMapperPick.cxx)
 # Regression images (baselines in Testing/Data/Baseline), rendered through a render window.
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests
   TestAttributedVolumeMapperViews.cxx

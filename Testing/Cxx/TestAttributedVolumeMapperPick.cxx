@@ -1,0 +1,153 @@
+// Picking and the interactive image sample distance of vtkAttributedVolumeMapper, in a render
+// window:
+//  - Pick at a display pixel returns what the last Render drew there: the same label, subvoxel
+//    position and normal as RenderToImage gives for that pixel's ray; nothing outside the
+//    volume's footprint; -1 before a frame and for another renderer;
+//  - through transparency the front-most contributing surface, through a clipping plane the
+//    object the plane cuts;
+//  - while the window asks for many frames per second the mapper lowers its image resolution
+//    (LastImageSampleDistance > 1), and renders at full resolution when it asks for one.
+#include "vtkAnalyticPhantomSource.h"
+#include "vtkAttributedObjectTable.h"
+#include "vtkAttributedVolumeMapper.h"
+
+#include "vtkCamera.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkPlane.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace
+{
+int Failures = 0;
+void Check(bool ok, const char* what)
+{
+  if (!ok)
+  {
+    ++Failures;
+    std::printf("FAILED: %s\n", what);
+  }
+}
+} // namespace
+
+int TestAttributedVolumeMapperPick(int, char*[])
+{
+  vtkNew<vtkAnalyticPhantomSource> src;
+  src->SetDimensions(48, 48, 48);
+  src->SetPresetToNestedShells();
+  vtkNew<vtkAttributedObjectTable> table;
+  table->SetObject(1, "outer shell", 40, 119.99, 0.9, 0.7, 0.5);
+  table->SetObject(2, "middle shell", 120, 199.99, 0.5, 0.8, 0.5);
+  table->SetObject(3, "core", 200, 255, 0.9, 0.3, 0.3);
+  vtkNew<vtkAttributedVolumeMapper> mapper;
+  mapper->SetInputConnection(src->GetOutputPort());
+  mapper->SetObjectTable(table);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vtkNew<vtkRenderer> ren;
+  ren->AddVolume(vol);
+  ren->SetBackground(0.1, 0.1, 0.15);
+  vtkNew<vtkRenderWindow> win;
+  win->SetSize(200, 160);
+  win->AddRenderer(ren);
+  ren->ResetCamera();
+  ren->GetActiveCamera()->Azimuth(30);
+  ren->GetActiveCamera()->Elevation(20);
+  ren->ResetCameraClippingRange();
+
+  vtkNew<vtkRenderer> other;
+  Check(mapper->Pick(ren, 100, 80) == -1, "no frame yet: -1");
+  win->Render();
+  Check(mapper->GetLastImageSampleDistance() == 1.0, "a still frame at full resolution");
+  Check(mapper->Pick(other, 100, 80) == -1, "another renderer: -1");
+
+  // The headless image of the same camera and size: the reference for every pixel's ray.
+  vtkNew<vtkImageData> ref;
+  Check(mapper->RenderToImage(ren, vol, 200, 160, ref) == 1, "RenderToImage");
+  auto* label = vtkIntArray::SafeDownCast(ref->GetPointData()->GetArray("Label"));
+  auto* pos = vtkDoubleArray::SafeDownCast(ref->GetPointData()->GetArray("Position"));
+  auto* nrm = vtkFloatArray::SafeDownCast(ref->GetPointData()->GetArray("Normal"));
+  auto* depth = vtkFloatArray::SafeDownCast(ref->GetPointData()->GetArray("Depth"));
+  int hits = 0, misses = 0, agree = 0;
+  for (int j = 0; j < 160; j += 7)
+  {
+    for (int i = 0; i < 200; i += 7)
+    {
+      const int l = mapper->Pick(ren, i + 0.5, j + 0.5);
+      const vtkIdType p = vtkIdType(j) * 200 + i;
+      const bool hit = depth->GetValue(p) < 1;
+      hits += hit;
+      misses += !hit;
+      bool same = l == label->GetValue(p) && mapper->GetPickedHit() == hit;
+      const double* x = mapper->GetPickedPosition();
+      const double* n = mapper->GetPickedNormal();
+      for (int k = 0; k < 3 && same && hit; ++k)
+      {
+        same = std::fabs(x[k] - pos->GetComponent(p, k)) <= 1e-9 && std::fabs(n[k] - nrm->GetComponent(p, k)) <= 1e-6;
+      }
+      if (same && hit)
+      {
+        same = std::strcmp(mapper->GetPickedName(), table->GetName(l)) == 0;
+      }
+      agree += same;
+      if (!same && agree + 5 > hits + misses)
+      {
+        std::printf("pixel %d %d: picked %d (hit %d), drawn %d (hit %d)\n", i, j, l, int(mapper->GetPickedHit()),
+          label->GetValue(p), int(hit));
+      }
+    }
+  }
+  std::printf("picked %d pixels (%d on structures, %d background): %d agree with the drawn rays\n",
+    hits + misses, hits, misses, agree);
+  Check(hits > 100 && misses > 50, "the sample sees structures and background");
+  Check(agree == hits + misses, "every pick equals what was drawn");
+  Check(mapper->Pick(ren, -5, 10) == 0 && !mapper->GetPickedHit() && std::strlen(mapper->GetPickedName()) == 0,
+    "outside the viewport: nothing");
+
+  // Transparency: the outer shell half transparent; the pick names it (front-most contributor).
+  table->SetOpacity(1, 0.4);
+  win->Render();
+  Check(mapper->Pick(ren, 100, 80) == 1, "through transparency: the front-most surface (outer shell)");
+  // A clipping plane through the centre, facing the camera: the pick names the cut object.
+  table->SetOpacity(1, 1.0);
+  double c[3], d[3];
+  src->GetOutput()->GetCenter(c);
+  ren->GetActiveCamera()->GetDirectionOfProjection(d);
+  vtkNew<vtkPlane> plane;
+  plane->SetOrigin(c);
+  plane->SetNormal(d); // keeps the half beyond the centre
+  mapper->AddClippingPlane(plane);
+  win->Render();
+  const int cut = mapper->Pick(ren, 100, 80);
+  std::printf("centre pixel through the clipping plane: label %d (%s)\n", cut, mapper->GetPickedName());
+  Check(cut == 3, "through the clipping plane: the core's cut face");
+  mapper->RemoveAllClippingPlanes();
+
+  // Interactive level of detail: at 1e5 frames per second asked, the resolution drops to the
+  // maximum image sample distance; when the window asks for still frames, full resolution.
+  win->SetDesiredUpdateRate(1e5);
+  win->Render();
+  win->Render();
+  std::printf("interactive image sample distance %.2f\n", mapper->GetLastImageSampleDistance());
+  Check(mapper->GetLastImageSampleDistance() == mapper->GetMaximumImageSampleDistance(),
+    "interaction lowers the resolution to the maximum image sample distance");
+  Check(mapper->Pick(ren, 100, 80) == 1, "picking works on the coarse frame (the outer shell)");
+  win->SetDesiredUpdateRate(0.0001);
+  win->Render();
+  Check(mapper->GetLastImageSampleDistance() == 1.0, "the still frame is at full resolution");
+  mapper->AutoAdjustImageSampleDistanceOff();
+  win->SetDesiredUpdateRate(1e5);
+  win->Render();
+  Check(mapper->GetLastImageSampleDistance() == 1.0, "AutoAdjustImageSampleDistance off: full resolution");
+  return Failures ? EXIT_FAILURE : EXIT_SUCCESS;
+}
