@@ -236,7 +236,8 @@ struct vtkAttributedVolumeMapper::Internals
 {
   avol::RayCaster Caster;
   vtkNew<vtkAttributedVolumeDisplay> Display;
-  ArrayView Gray, Labels;
+  ArrayView Gray[avol::Frame::MaxVolumes], Labels;
+  bool SameGrayTypes = true; // all classification volumes of one scalar type (else all float)
   avol::Statistics Stats;
   std::vector<unsigned char> Color;
   std::vector<float> Depth, DepthLimit, WindowDepth;
@@ -253,7 +254,8 @@ struct vtkAttributedVolumeMapper::Internals
 vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
   : Impl(new Internals)
 {
-  this->SetNumberOfInputPorts(2);
+  // 0: the image, 1: an optional label map, 2..4: optional classification volumes 1..3.
+  this->SetNumberOfInputPorts(2 + avol::Frame::MaxVolumes - 1);
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   this->SetLabelArrayName("Labels");
@@ -270,7 +272,7 @@ vtkAttributedVolumeMapper::~vtkAttributedVolumeMapper()
 int vtkAttributedVolumeMapper::FillInputPortInformation(int port, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
-  if (port == 1)
+  if (port >= 1)
   {
     info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
@@ -285,6 +287,69 @@ void vtkAttributedVolumeMapper::SetLabelMapConnection(vtkAlgorithmOutput* output
 void vtkAttributedVolumeMapper::SetLabelMapData(vtkImageData* labels)
 {
   this->SetInputDataInternal(1, labels);
+}
+
+namespace
+{
+bool ValidClassificationVolume(vtkAttributedVolumeMapper* m, int volume)
+{
+  if (volume < 1 || volume >= avol::Frame::MaxVolumes)
+  {
+    vtkErrorWithObjectMacro(m, "Classification volume " << volume << " is not in 1.." << avol::Frame::MaxVolumes - 1
+                                                       << " (volume 0 is the gray-value array).");
+    return false;
+  }
+  return true;
+}
+} // namespace
+
+void vtkAttributedVolumeMapper::SetClassificationArrayName(int volume, const char* name)
+{
+  if (ValidClassificationVolume(this, volume))
+  {
+    std::string& n = this->ClassificationArrayNames[volume];
+    if (n != (name ? name : ""))
+    {
+      n = name ? name : "";
+      this->Modified();
+    }
+  }
+}
+
+const char* vtkAttributedVolumeMapper::GetClassificationArrayName(int volume) const
+{
+  return volume >= 1 && volume < avol::Frame::MaxVolumes && !this->ClassificationArrayNames[volume].empty()
+    ? this->ClassificationArrayNames[volume].c_str()
+    : nullptr;
+}
+
+void vtkAttributedVolumeMapper::SetClassificationVolumeConnection(int volume, vtkAlgorithmOutput* output)
+{
+  if (ValidClassificationVolume(this, volume))
+  {
+    this->SetInputConnection(1 + volume, output);
+  }
+}
+
+void vtkAttributedVolumeMapper::SetClassificationVolumeData(int volume, vtkImageData* image)
+{
+  if (ValidClassificationVolume(this, volume))
+  {
+    this->SetInputDataInternal(1 + volume, image);
+  }
+}
+
+int vtkAttributedVolumeMapper::GetNumberOfClassificationVolumes()
+{
+  int n = 1;
+  for (int v = 1; v < avol::Frame::MaxVolumes; ++v)
+  {
+    if (!this->ClassificationArrayNames[v].empty() || this->GetNumberOfInputConnections(1 + v) > 0)
+    {
+      n = v + 1;
+    }
+  }
+  return n;
 }
 
 vtkMTimeType vtkAttributedVolumeMapper::GetMTime()
@@ -391,15 +456,75 @@ std::string FrameBuilder::Arrays(
   }
 
   changed = false;
-  if (this->Impl.Gray.Update(gray))
+  // The classification volumes 1.. (paper §2.5.1): arrays of the input, or images on ports 2..
+  vtkDataArray* volumes[avol::Frame::MaxVolumes] = { gray };
+  const int numberOfVolumes = m->GetNumberOfClassificationVolumes();
+  for (int v = 1; v < numberOfVolumes; ++v)
   {
-    changed = true;
-    avol::ScalarType t;
-    const double scale = GrayScaleFor(gray);
-    if (!InPlaceGray(gray->GetDataType(), t) || !gray->HasStandardMemoryLayout() || scale != 1)
+    vtkImageData* source = image;
+    std::string where = "the input";
+    if (m->GetNumberOfInputConnections(1 + v) > 0)
     {
-      this->Impl.Gray.ConvertTo(VTK_FLOAT, scale);
+      if (m->GetInputAlgorithm(1 + v, 0))
+      {
+        m->GetInputAlgorithm(1 + v, 0)->Update();
+      }
+      source = vtkImageData::SafeDownCast(m->GetInputDataObject(1 + v, 0));
+      where = "classification volume " + std::to_string(v) + "'s image";
+      int vd[3] = { 0, 0, 0 };
+      if (source)
+      {
+        source->GetDimensions(vd);
+      }
+      if (!source || vd[0] != dims[0] || vd[1] != dims[1] || vd[2] != dims[2])
+      {
+        return "classification volume " + std::to_string(v) + " is not an image on the gray-value image's grid";
+      }
     }
+    const char* name = m->GetClassificationArrayName(v);
+    volumes[v] = name ? source->GetPointData()->GetArray(name)
+                      : (source != image ? source->GetPointData()->GetScalars() : nullptr);
+    if (!volumes[v])
+    {
+      return "classification volume " + std::to_string(v) + ": " + where + " has no point array" +
+        (name ? std::string(" named \"") + name + "\"" : std::string(" (no array name set, no active scalars)"));
+    }
+    if (volumes[v]->GetNumberOfTuples() != n || volumes[v]->GetNumberOfComponents() != 1)
+    {
+      return "classification volume " + std::to_string(v) + " must have one value per point of the image";
+    }
+  }
+  // The core reads all volumes with one scalar type: in place when they share one it reads.
+  bool sameType = true;
+  for (int v = 1; v < numberOfVolumes; ++v)
+  {
+    sameType &= volumes[v]->GetDataType() == gray->GetDataType();
+  }
+  const bool retype = sameType != this->Impl.SameGrayTypes;
+  this->Impl.SameGrayTypes = sameType;
+  for (int v = 0; v < numberOfVolumes; ++v)
+  {
+    ArrayView& view = this->Impl.Gray[v];
+    if (retype)
+    {
+      view = ArrayView();
+    }
+    if (view.Update(volumes[v]))
+    {
+      changed = true;
+      avol::ScalarType t;
+      const double scale = GrayScaleFor(volumes[v]);
+      if (!sameType || !InPlaceGray(volumes[v]->GetDataType(), t) || !volumes[v]->HasStandardMemoryLayout() ||
+        scale != 1)
+      {
+        view.ConvertTo(VTK_FLOAT, scale);
+      }
+    }
+  }
+  for (int v = numberOfVolumes; v < avol::Frame::MaxVolumes; ++v)
+  {
+    changed |= this->Impl.Gray[v].Source != nullptr;
+    this->Impl.Gray[v] = ArrayView();
   }
   if (this->Impl.Labels.Update(labels))
   {
@@ -428,14 +553,17 @@ std::string FrameBuilder::Arrays(
     }
   }
 
-  avol::VolumeView& gv = frame.Gray[0];
-  InPlaceGray(this->Impl.Gray.Read->GetDataType(), gv.Type);
-  SetView(this->Impl.Gray, dims, gv.Data, gv.Dims, gv.Inc);
   double range[2];
-  this->Impl.Gray.Read->GetFiniteRange(range, 0);
-  gv.Range[0] = range[0];
-  gv.Range[1] = range[1];
-  frame.NumberOfVolumes = 1;
+  for (int v = 0; v < numberOfVolumes; ++v)
+  {
+    avol::VolumeView& gv = frame.Gray[v];
+    InPlaceGray(this->Impl.Gray[v].Read->GetDataType(), gv.Type);
+    SetView(this->Impl.Gray[v], dims, gv.Data, gv.Dims, gv.Inc);
+    this->Impl.Gray[v].Read->GetFiniteRange(range, 0);
+    gv.Range[0] = range[0];
+    gv.Range[1] = range[1];
+  }
+  frame.NumberOfVolumes = numberOfVolumes;
 
   frame.ColorData = nullptr;
   frame.ColorComponents = 0;
@@ -597,7 +725,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
 
   frame.Objects.clear();
   const ArrayView& labels = this->Impl.Labels;
-  const double grayScale = this->Impl.Gray.Scale;
+  const ArrayView* grayViews = this->Impl.Gray;
   for (int i = 0; i < table->GetNumberOfObjects(); ++i)
   {
     const vtkAttributedObjectTable::Entry* e = table->GetEntry(i);
@@ -609,7 +737,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       continue; // a label absent from a compacted map: nothing of it can be drawn
     }
     // Ranges in the units of the values the core reads (scaled data: see GrayScaleFor).
-    const double scale = e->Volume == 0 ? grayScale : 1.0;
+    const double scale = e->Volume >= 0 && e->Volume < avol::Frame::MaxVolumes ? grayViews[e->Volume].Scale : 1.0;
     d.Lower = e->Lower * scale;
     d.Upper = e->Upper * scale;
     d.Volume = e->Volume;
@@ -1086,6 +1214,14 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   static const char* loc[] = { "None", "Linear", "Bisection", "Illinois" };
   os << indent << "ObjectTable: " << this->ObjectTable << "\n";
   os << indent << "GrayArrayName: " << (this->GrayArrayName ? this->GrayArrayName : "(active scalars)") << "\n";
+  for (int v = 1; v < avol::Frame::MaxVolumes; ++v)
+  {
+    if (!this->ClassificationArrayNames[v].empty() || this->GetNumberOfInputConnections(1 + v) > 0)
+    {
+      os << indent << "ClassificationVolume " << v << ": array \"" << this->ClassificationArrayNames[v] << "\""
+         << (this->GetNumberOfInputConnections(1 + v) > 0 ? " of a connected image" : " of the input") << "\n";
+    }
+  }
   os << indent << "LabelArrayName: " << (this->LabelArrayName ? this->LabelArrayName : "(none)") << "\n";
   os << indent << "RenderMode: " << modes[this->RenderMode] << "\n";
   os << indent << "Interpolation: " << interp[this->Interpolation] << "\n";

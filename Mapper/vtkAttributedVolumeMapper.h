@@ -45,6 +45,7 @@
 #include "vtkVolumeMapper.h"
 
 #include <memory> // for std::unique_ptr
+#include <string> // for ClassificationArrayNames
 
 class vtkAttributedObjectTable;
 class vtkImageData;
@@ -77,6 +78,25 @@ public:
   /// Gray values: the point array of this name, or (nullptr, the default) the active scalars.
   vtkSetStringMacro(GrayArrayName);
   vtkGetStringMacro(GrayArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * Multi-modality (paper §2.5.1): further classification volumes 1..3 on the same grid, e.g.
+   * bone classified from CT and soft tissue from MR. An object names its volume with
+   * vtkAttributedObjectTable::SetClassificationVolume (0: the gray values above); its range and
+   * its surface's gradient are taken in that volume. Volume v is the point array named
+   * SetClassificationArrayName(v, name) of the input, or, when an image is connected with
+   * SetClassificationVolumeConnection(v, ...) / SetClassificationVolumeData, that array (or its
+   * active scalars) of the connected image, which must be on the input's grid. Per sample, each
+   * volume referenced by the neighbourhood's objects is interpolated once.
+   */
+  void SetClassificationArrayName(int volume, const char* name);
+  const char* GetClassificationArrayName(int volume) const;
+  void SetClassificationVolumeConnection(int volume, vtkAlgorithmOutput* output);
+  void SetClassificationVolumeData(int volume, vtkImageData* image);
+  /// 1 + the highest volume given an array name or an image.
+  int GetNumberOfClassificationVolumes();
   ///@}
 
   enum RenderModes
@@ -322,6 +342,7 @@ protected:
   vtkAttributedObjectTable* ObjectTable = nullptr;
   char* LabelArrayName = nullptr;
   char* GrayArrayName = nullptr;
+  std::string ClassificationArrayNames[4];
   int RenderMode = RECLASSIFY;
   int Interpolation = TRILINEAR;
   int SurfaceLocator = LOCATE_BISECTION;

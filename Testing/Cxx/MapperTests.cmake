@@ -1,7 +1,8 @@
 # Tests of vtkAttributedVolumeMapper.
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests NO_VALID
   TestAttributedVolumeMapperAccuracy.cxx
-  TestAttributedVolumeMapperPick.cxx)
+  TestAttributedVolumeMapperPick.cxx
+  TestAttributedVolumeMapperMultiModality.cxx)
 # Regression images (baselines in Testing/Data/Baseline), rendered through a render window.
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests
   TestAttributedVolumeMapperViews.cxx
