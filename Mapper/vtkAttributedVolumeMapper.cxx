@@ -760,6 +760,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   s.Kernel = avol::Reconstruction(m->GetInterpolation());
   s.Locator = avol::SurfaceLocator(m->GetSurfaceLocator());
   s.Gradient = avol::GradientMethod(m->GetGradientMethod());
+  s.Attributes = avol::AttributeKernel(m->GetAttributeInterpolation());
   s.Tolerance = m->GetSurfaceTolerance();
   s.MaxRefinementSteps = m->GetMaximumRefinementSteps();
   s.ReferenceKernel = m->GetUseReferenceKernel() != 0;
@@ -1230,6 +1231,8 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumRefinementSteps: " << this->MaximumRefinementSteps << "\n";
   static const char* gradients[] = { "Analytic", "CentralDifferences", "BSpline" };
   os << indent << "GradientMethod: " << gradients[this->GradientMethod] << "\n";
+  os << indent << "AttributeInterpolation: "
+     << (this->AttributeInterpolation == ATTRIBUTE_CUBIC_BSPLINE ? "CubicBSpline (4x4x4)" : "Trilinear (2x2x2)") << "\n";
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";

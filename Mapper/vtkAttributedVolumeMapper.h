@@ -150,6 +150,25 @@ public:
 
   ///@{
   /**
+   * Attribute interpolation (paper §2.5) of manually segmented objects (and of overlap rule 3):
+   * the binary label indicator interpolated trilinearly over the 2x2x2 neighbourhood (the
+   * paper's; default), or by the cubic B-spline over 4x4x4 (its suggested extension:
+   * smoother surfaces, but it shrinks objects thinner than about two voxels — a one-voxel
+   * line's indicator peaks at (2/3)^2 < 0.5 and vanishes).
+   */
+  enum AttributeInterpolations
+  {
+    ATTRIBUTE_TRILINEAR = 0,
+    ATTRIBUTE_CUBIC_BSPLINE
+  };
+  vtkSetClampMacro(AttributeInterpolation, int, ATTRIBUTE_TRILINEAR, ATTRIBUTE_CUBIC_BSPLINE);
+  vtkGetMacro(AttributeInterpolation, int);
+  void SetAttributeInterpolationToTrilinear() { this->SetAttributeInterpolation(ATTRIBUTE_TRILINEAR); }
+  void SetAttributeInterpolationToCubicBSpline() { this->SetAttributeInterpolation(ATTRIBUTE_CUBIC_BSPLINE); }
+  ///@}
+
+  ///@{
+  /**
    * Epsilon of the surface location, as a fraction of the classification volume's scalar range
    * (for label indicators: of 1). Must be > 0. Default 1e-3.
    */
@@ -346,6 +365,7 @@ protected:
   int RenderMode = RECLASSIFY;
   int Interpolation = TRILINEAR;
   int SurfaceLocator = LOCATE_BISECTION;
+  int AttributeInterpolation = ATTRIBUTE_TRILINEAR;
   double SurfaceTolerance = 1e-3;
   int MaximumRefinementSteps = 30;
   int GradientMethod = GRADIENT_BSPLINE;

@@ -134,6 +134,14 @@ enum class SurfaceLocator
   Illinois   ///< bracketed regula falsi with the Illinois modification (bounded)
 };
 
+/// Attribute interpolation of a label's binary indicator (paper §2.5): trilinear over the
+/// 2x2x2 neighbourhood (the paper's), or the cubic B-spline over 4x4x4 (its suggested extension).
+enum class AttributeKernel
+{
+  Trilinear,
+  CubicBSpline
+};
+
 enum class GradientMethod
 {
   /// Gradient of the interpolant itself (trilinear: piecewise; B-spline: smooth).
@@ -151,6 +159,7 @@ struct RenderSettings
   Reconstruction Kernel = Reconstruction::Trilinear;
   SurfaceLocator Locator = SurfaceLocator::Bisection;
   GradientMethod Gradient = GradientMethod::BSpline;
+  AttributeKernel Attributes = AttributeKernel::Trilinear;
   /// Stop when |g - t| < Tolerance * (width of the classification volume's range).
   double Tolerance = 1e-3;
   int MaxRefinementSteps = 30;

@@ -166,13 +166,25 @@ private:
 
   static bool InRange(const RayCaster::Object& o, float g) { return g >= o.Lower && g <= o.Upper; }
 
-  /// The interpolated binary indicator of object o over a cell (paper §2.5).
-  static float Indicator(const Sample& s, std::uint16_t o)
+  /// The interpolated binary indicator of object o at a sample (paper §2.5): trilinear over
+  /// the 2x2x2 neighbourhood, or the cubic B-spline over 4x4x4. The B-spline's weights of the
+  /// inner 2x2x2 sum to at least (5/6)^3 > 0.5: a cell whose 8 labels are all o is inside, one
+  /// without o outside, so only mixed cells need the 64 labels.
+  float Indicator(const Sample& s, std::uint16_t o) const
   {
     float v[8];
+    int count = 0;
     for (int c = 0; c < 8; ++c)
     {
       v[c] = s.Nb[c] == o ? 1.f : 0.f;
+      count += s.Nb[c] == o;
+    }
+    if (this->RC.F.Settings.Attributes == AttributeKernel::CubicBSpline && count > 0 && count < 8)
+    {
+      float block[64];
+      int idx[3][4];
+      this->IndicatorBlock(s.C, o, block, idx);
+      return BSpline(block, s.C.Frac, nullptr);
     }
     return Trilinear(v, s.C.Frac);
   }

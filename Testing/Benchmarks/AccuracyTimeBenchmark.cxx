@@ -337,6 +337,7 @@ void Base(vtkAttributedVolumeMapper* m, double voxel)
   m->SetSurfaceTolerance(1e-3);
   m->SetMaximumRefinementSteps(30);
   m->SetGradientMethod(vtkAttributedVolumeMapper::GRADIENT_BSPLINE);
+  m->SetAttributeInterpolationToTrilinear();
   m->AutoAdjustSampleDistancesOff();
   m->SetSampleDistance(0.5 * voxel);
 }
@@ -393,9 +394,11 @@ std::vector<Row> MakeRows()
     std::snprintf(name, sizeof(name), "sample distance %g voxel", d);
     add(name, "sample distance", [d](M* m, double voxel) { m->SetSampleDistance(d * voxel); });
   }
-  // Attribute interpolation of manual objects: what the mapper offers now. A new scheme (e.g. a
-  // 4^3 B-spline indicator) is one more line here.
+  // Attribute interpolation of manual objects (paper §2.5): the paper's 2^3 trilinear indicator
+  // and its suggested 4^3 cubic B-spline indicator.
   add("attribute: 2^3 trilinear indicator", "attribute", nullptr, true);
+  add("attribute: 4^3 B-spline indicator", "attribute",
+    [](M* m, double) { m->SetAttributeInterpolationToCubicBSpline(); }, true);
 
   auto peer = [&rows](const std::string& name, Kind k) {
     Row r;
@@ -1042,6 +1045,27 @@ std::vector<PhantomSpec> MakePhantoms(bool smoke)
   manual.Manual = true;
   manual.Threshold = 0.5; // on the label indicator, for the peers
   s.push_back(manual);
+  // Manual segmentations of a sphere and an oblique plane: labels from the voxel centres, gray
+  // values without a boundary (ACCURACY.md's manual phantoms).
+  PhantomSpec manualSphere = manual;
+  manualSphere.Name = "sphere R=8, manual labels";
+  manualSphere.Key = "manualsphere";
+  manualSphere.Make = [](vtkAnalyticPhantomSource* src) {
+    src->SetManual(true);
+    src->SetPresetToSphere(8);
+  };
+  manualSphere.Table = [](vtkAttributedObjectTable* t) { t->SetManualObject(1, "sphere", 1, 1, 1); };
+  s.push_back(manualSphere);
+  PhantomSpec manualPlane = manualSphere;
+  manualPlane.Name = "oblique plane, manual labels";
+  manualPlane.Key = "manualplane";
+  manualPlane.Make = [](vtkAnalyticPhantomSource* src) {
+    src->SetManual(true);
+    src->SetPresetToObliquePlane();
+  };
+  manualPlane.Table = [](vtkAttributedObjectTable* t) { t->SetManualObject(1, "half space", 1, 1, 1); };
+  manualPlane.Plane = true;
+  s.push_back(manualPlane);
   // Nested shells (levels 80, 160, 240; radii 24, 16, 8): the middle shell seen through the
   // hidden outer one. Touching ranges meet at the level midpoints; gap ranges leave
   // unclassified gray values between the objects (paper fig. 3), same surfaces.
@@ -1834,7 +1858,7 @@ void WriteMarkdown(const Context& ctx, const std::string& path, const std::strin
        "- VTK GPU ray cast runs on Mesa's software OpenGL here: its image quality is what a GPU "
        "would give, its time is not.\n"
        "- Manual phantom: the mapper classifies the label's interpolated indicator (attribute "
-       "interpolation: 2^3 trilinear indicator, the only scheme the mapper offers now); the VTK "
+       "interpolation: the 2^3 trilinear indicator of the paper, or the 4^3 cubic B-spline indicator); the VTK "
        "ray casters and the meshes see the label indicator (0/1) as scalars, threshold 0.5.\n"
        "- Colin27 head (ch2 + AAL, brain regions, skin hidden): no ground truth, time and "
        "pictures only; the FixedPoint mapper and flying edges see the gray values of the atlas "

@@ -1,7 +1,8 @@
 // Accuracy of vtkAttributedVolumeMapper against the exact ground truth of the phantom source
 // (metrics of ACCURACY.md), on the headless path: the partial-volume sphere R = 16 voxels with
 // an off-grid centre, plain and with anisotropic spacing, a direction matrix and a vtkVolume
-// user matrix; the classical modes must be at least 5x worse in position.
+// user matrix; the classical modes must be at least 5x worse in position. A manually segmented
+// sphere with the 2^3 trilinear and the 4^3 B-spline label indicator.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAnalyticPhantomSourceInternals.h"
 #include "vtkAttributedObjectTable.h"
@@ -152,6 +153,29 @@ int TestAttributedVolumeMapperAccuracy(int, char*[])
     ok &= Check(r.PositionRms <= 0.08, "position RMS <= 0.08 voxel");
     ok &= Check(r.NormalMean <= 4.0, "mean normal error <= 4 degrees");
     ok &= Check(r.CoverageError() < 1.0, "coverage error < 1%");
+  }
+  {
+    // A manually segmented sphere (labels from the voxel centres, no gray boundary): attribute
+    // interpolation of the label indicator, 2^3 trilinear (the paper's) vs 4^3 cubic B-spline.
+    Scene scene;
+    scene.Source->SetManual(true);
+    scene.Source->SetPresetToSphere(8);
+    scene.Table->RemoveAllObjects();
+    scene.Table->SetManualObject(1, "manual sphere", 0.9, 0.8, 0.7);
+    scene.Look(9.6);
+    const avol::accuracy::Report tri = scene.Measure(160, 1.0);
+    Print("manual sphere R=8, 2^3 trilinear indicator", tri);
+    scene.Mapper->SetAttributeInterpolationToCubicBSpline();
+    const avol::accuracy::Report bs = scene.Measure(160, 1.0);
+    Print("manual sphere R=8, 4^3 B-spline indicator", bs);
+    scene.Mapper->SetRenderModeToVoxelDDA();
+    const avol::accuracy::Report dda = scene.Measure(160, 1.0);
+    Print("manual sphere R=8, classical voxel DDA", dda);
+    ok &= Check(tri.TrueHits > 10000, "the manual sphere fills the view");
+    ok &= Check(tri.PositionRms <= 0.2 && tri.NormalMean <= 13, "trilinear indicator: RMS <= 0.2, normal <= 13 deg");
+    ok &= Check(bs.PositionRms <= 0.15 && bs.NormalMean <= 13, "B-spline indicator: RMS <= 0.15, normal <= 13 deg");
+    ok &= Check(bs.PositionRms < tri.PositionRms, "the B-spline indicator is the more accurate on a sphere");
+    ok &= Check(dda.PositionRms > 1.5 * tri.PositionRms, "both beat the voxel DDA");
   }
   return ok ? EXIT_SUCCESS : EXIT_FAILURE;
 }
