@@ -1393,6 +1393,72 @@ TEST(Bounds, TinySampleDistanceIsCappedPerRay)
   EXPECT_LE(img.Stats.Samples, (std::uint64_t(1) << 24) + 3);
 }
 
+// =============================================================================================
+// Complementary manual objects (paper §2.5, fig. 5): two labels filling a 2x2x2 block in all
+// 256 configurations never overlap and leave no crack. Every ray starts inside the block (the
+// near plane cuts it at a random depth), so its first point is an arbitrary point of the cell:
+// with both objects drawn it always hits there (no crack); with one of them hidden, exactly
+// one of the two single-object images hits there (no overlap), and it is the one drawn.
+
+TEST(Manual, ComplementaryObjectsNeitherOverlapNorCrackInAll256Configurations)
+{
+  std::mt19937_64 rng(20261216);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (AttributeKernel kernel : { AttributeKernel::Trilinear, AttributeKernel::CubicBSpline })
+  {
+    int tested = 0, cracks = 0, overlaps = 0, mismatches = 0;
+    for (int config = 0; config < 256; ++config)
+    {
+      Data d(2, 2, 2);
+      d.FillIndex([](int, int, int) { return 0.0; },
+        [config](int i, int j, int k) { return (config >> (i + 2 * j + 4 * k)) & 1 ? 1 : 2; });
+      for (int view = 0; view < 3; ++view)
+      {
+        const dvec3 target(0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng));
+        const dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+        const double back = 0.3 * u(rng);
+        Frame f = d.MakeFrame();
+        f.Settings.Attributes = kernel;
+        Parallel(f, target - 3.0 * dir, target, 0.25, 0.25, 6, 6, 3.0 - back, 8.0);
+        Image img[3]; // both drawn, only 1, only 2
+        for (int which = 0; which < 3; ++which)
+        {
+          f.Objects = { Manual(1), Manual(2) };
+          f.Objects[0].Visible = which != 2;
+          f.Objects[1].Visible = which != 1;
+          RayCaster rc;
+          img[which] = PrepareAndCast(rc, f);
+          CheckImage(rc, img[which]);
+        }
+        const double lo[3] = { 0, 0, 0 }, hi[3] = { 1, 1, 1 };
+        for (int j = 0; j < 6; ++j)
+          for (int i = 0; i < 6; ++i)
+          {
+            const PixelRay r = RayOfPixel(f, i, j, lo, hi);
+            if (!(r.T1 > r.T0 + 1e-6))
+              continue;
+            const dvec3 start = r.Origin + r.T0 * r.Dir;
+            const std::size_t p = std::size_t(j) * 6 + i;
+            auto at = [&](const Image& im) {
+              const dvec3 x(im.Position[3 * p], im.Position[3 * p + 1], im.Position[3 * p + 2]);
+              return im.Label[p] != 0 && glm::length(x - start) <= 1e-6;
+            };
+            ++tested;
+            cracks += !at(img[0]);
+            const bool one = at(img[1]), two = at(img[2]);
+            overlaps += one && two;
+            mismatches += one == two || (one ? 1 : 2) != img[0].Label[p];
+          }
+      }
+    }
+    SCOPED_TRACE(kernel == AttributeKernel::Trilinear ? "2^3 trilinear" : "4^3 B-spline");
+    EXPECT_GT(tested, 256 * 3 * 20);
+    EXPECT_EQ(cracks, 0) << "points of the block claimed by neither object";
+    EXPECT_EQ(overlaps, 0) << "points claimed by both";
+    EXPECT_EQ(mismatches, 0) << "points whose single-object images disagree with the full one";
+  }
+}
+
 TEST(RootFind, EpsilonFarBelowFloatPrecisionTerminatesInTheBracket)
 {
   // f evaluated in float, like the kernels' interpolation: piecewise constant near its root.
