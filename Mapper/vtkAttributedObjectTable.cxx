@@ -88,8 +88,14 @@ void vtkAttributedObjectTable::RemoveObject(vtkIdType label)
   const int i = this->FindObject(label);
   if (i >= 0)
   {
-    this->Impl->Entries.erase(this->Impl->Entries.begin() + i);
-    this->Impl->Reindex();
+    // Only the entries after i move: O(n - i) instead of rebuilding the whole index.
+    std::vector<Entry>& e = this->Impl->Entries;
+    this->Impl->Index.erase(label);
+    e.erase(e.begin() + i);
+    for (std::size_t k = std::size_t(i); k < e.size(); ++k)
+    {
+      this->Impl->Index[e[k].Label] = int(k);
+    }
     this->ClassificationModified();
   }
 }

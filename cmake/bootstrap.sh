@@ -7,7 +7,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${AVOL_BUILD_DIR:-$root/build}
 
 packages=(cmake g++ make pkg-config libvtk9-dev python3-vtk9 libglm-dev libgtest-dev
-  libbenchmark-dev xvfb xauth mricron-data)
+  libbenchmark-dev xvfb xauth mricron-data python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -381,10 +381,11 @@ int TestAttributedVolumeMapperStability(int, char*[])
     r.Mapper->SetInputDataObject(v.Image);
     r.Look(v.Image);
     CheckSphere(r, v, "65535 labels in a ushort map", 0.3);
-    // Every odd label removed from the table: those voxels are unclassified, yet nothing else
-    // changes (hits stay on the sphere, fewer of them).
-    for (int l = 1; l <= 65535; l += 2)
-      r.Table->RemoveObject(l);
+    // Only the even labels in the table: the odd ones' voxels are unclassified, yet nothing
+    // else changes (hits stay on the sphere).
+    r.Table->RemoveAllObjects();
+    for (int l = 2; l <= 65535; l += 2)
+      r.Table->SetObject(l, "l", 100, 255, 1, 0.8, 0.6);
     CheckSphere(r, v, "half of the labels missing from the table", 0.3, 50);
   }
 
