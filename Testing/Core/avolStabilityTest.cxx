@@ -1459,6 +1459,89 @@ TEST(Manual, ComplementaryObjectsNeitherOverlapNorCrackInAll256Configurations)
   }
 }
 
+// =============================================================================================
+// Properties across runs: determinism (tile size and order, which is what threads change) and
+// continuity (moving the camera by 1e-3 voxel moves no hit by more than a small bound).
+
+TEST(AcrossRuns, BitIdenticalForAnyTileSizeAndOrder)
+{
+  const dvec3 c(15.3, 15.6, 15.45);
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, 10);
+  for (SurfaceLocator l : { SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+  {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    f.Settings.Locator = l;
+    Perspective(f, c - dvec3(30, 12, -9), c, 40, 5, 100, 48, 40);
+    RayCaster rc;
+    const Image a = PrepareAndCast(rc, f, 16);
+    CheckImage(rc, a);
+    ExpectBitIdentical(a, avol::test::Render(rc, 7), Name(l) + ": tiles of 7");
+    ExpectBitIdentical(a, avol::test::Render(rc, 16, true), Name(l) + ": tiles in reverse order");
+    ExpectBitIdentical(a, PrepareAndCast(rc, f, 16), Name(l) + ": a second run");
+  }
+}
+
+TEST(AcrossRuns, NoPoppingWhenTheCameraMovesByAThousandthOfAVoxel)
+{
+  // Random cameras around the sphere; the eye and target move by 1e-3 voxel. A hit's ray moves
+  // by 1e-3, so where the surface faces the ray (|n . d| >= 0.25) the hit moves by at most
+  // 1e-3 (1 + 1 / |n . d|) (times 1.5 for the trilinear level set) plus the root tolerance. What is guaranteed beyond that: where the ray
+  // crosses the (trilinear, kinked) level set more than once within one sample distance, the
+  // root found is one of those crossings, so a hit may jump, by less than the sample distance.
+  // Such jumps must stay rare (< 1% of the hits).
+  const dvec3 c(15.3, 15.6, 15.45);
+  const double R = 10;
+  Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double worstRatio = 0, worstMove = 0;
+  int compared = 0, jumps = 0;
+  for (int cam = 0; cam < 12; ++cam)
+  {
+    const dvec3 dir = glm::normalize(dvec3(g(rng), g(rng), g(rng)));
+    const dvec3 shift = 1e-3 * glm::normalize(dvec3(g(rng), g(rng), g(rng)));
+    Image img[2];
+    for (int k = 0; k < 2; ++k)
+    {
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 100, 1e9) };
+      f.Settings.Tolerance = 1e-7;
+      const dvec3 eye = c - 40.0 * dir + (k ? shift : dvec3(0.0));
+      if (cam % 2)
+        Perspective(f, eye, c + (k ? shift : dvec3(0.0)), 35, 1, 100, 40, 40);
+      else
+        Parallel(f, eye, c + (k ? shift : dvec3(0.0)), 12, 12, 40, 40, 1, 100);
+      RayCaster rc;
+      img[k] = PrepareAndCast(rc, f);
+      CheckImage(rc, img[k]);
+    }
+    for (std::size_t p = 0; p < img[0].Label.size(); ++p)
+    {
+      if (!img[0].Label[p] || !img[1].Label[p])
+        continue;
+      const dvec3 x0(img[0].Position[3 * p], img[0].Position[3 * p + 1], img[0].Position[3 * p + 2]);
+      const dvec3 x1(img[1].Position[3 * p], img[1].Position[3 * p + 1], img[1].Position[3 * p + 2]);
+      const dvec3 n = glm::normalize(x0 - c);
+      const double facing = std::fabs(glm::dot(n, dir));
+      if (facing < 0.25)
+        continue;
+      ++compared;
+      // A plane: the hit moves by |shift| (1 + 1 / |n . d|) at most; 1.5x for the kinks of
+      // the trilinear level set, whose normal is not the sphere's.
+      const double move = glm::length(x1 - x0), ratio = move / (1.5e-3 * (1 + 1 / facing) + 1e-5);
+      jumps += ratio > 1.0;
+      worstRatio = std::max(worstRatio, ratio);
+      worstMove = std::max(worstMove, move);
+    }
+  }
+  std::printf("compared %d hits: %d beyond the bound (largest %.1f x, %.3g voxel)\n", compared, jumps,
+    worstRatio, worstMove);
+  EXPECT_GT(compared, 3000);
+  EXPECT_LT(jumps, compared / 100) << "jumps between crossings within one sample distance";
+  EXPECT_LT(worstMove, 0.5) << "no jump reaches the sample distance (0.5 voxel)";
+}
+
 TEST(RootFind, EpsilonFarBelowFloatPrecisionTerminatesInTheBracket)
 {
   // f evaluated in float, like the kernels' interpolation: piecewise constant near its root.
