@@ -26,3 +26,15 @@ add_test(NAME AttributedVolumeBenchmark-AccuracyTimeSmoke
     --output "${CMAKE_BINARY_DIR}/Testing/Temporary/accuracy-benchmark-smoke")
 set_tests_properties(AttributedVolumeBenchmark-AccuracyTimeSmoke PROPERTIES
   LABELS "benchmark" TIMEOUT 300)
+
+# The cost of each effect (Testing/Benchmarks/EffectsCostBenchmark.cxx); ctest runs its smoke mode.
+add_executable(attributedvolume-effects-benchmark EffectsCostBenchmark.cxx)
+target_link_libraries(attributedvolume-effects-benchmark PRIVATE AttributedVolume::AttributedVolume
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::RenderingCore VTK::IOImage)
+target_include_directories(attributedvolume-effects-benchmark PRIVATE
+  "${PROJECT_SOURCE_DIR}/Testing/Common" "${PROJECT_SOURCE_DIR}/Filters")
+target_compile_options(attributedvolume-effects-benchmark PRIVATE -Wall -Wextra)
+vtk_module_autoinit(TARGETS attributedvolume-effects-benchmark MODULES
+  AttributedVolume::AttributedVolume VTK::RenderingCore)
+add_test(NAME AttributedVolumeBenchmark-EffectsSmoke COMMAND attributedvolume-effects-benchmark --smoke)
+set_tests_properties(AttributedVolumeBenchmark-EffectsSmoke PROPERTIES LABELS "benchmark" TIMEOUT 120)
