@@ -1542,6 +1542,95 @@ TEST(AcrossRuns, NoPoppingWhenTheCameraMovesByAThousandthOfAVoxel)
   EXPECT_LT(worstMove, 0.5) << "no jump reaches the sample distance (0.5 voxel)";
 }
 
+// =============================================================================================
+// A seeded randomized property test over grids (anisotropic, rotated, shifted), gray types,
+// spheres, cameras (outside, inside, parallel, perspective) and settings (locator, tolerance,
+// reconstruction, gradient, sample distance, skipping): every image passes CheckImage, and
+// every surface hit lies within the bound the settings imply. AVOL_STRESS_ITERATIONS (default
+// 40) and AVOL_STRESS_SEED run it longer or elsewhere.
+
+TEST(Randomized, EveryImageIsFiniteAndOnTheSphere)
+{
+  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
+  const char* sd = std::getenv("AVOL_STRESS_SEED");
+  const int iterations = it ? std::max(1, std::atoi(it)) : 40;
+  std::mt19937_64 rng(sd ? std::strtoull(sd, nullptr, 10) : 1216);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  int hits = 0, checked = 0;
+  for (int iter = 0; iter < iterations; ++iter)
+  {
+    // The grid: spacing 0.3..3 per axis, a random rotation, a random origin.
+    const dvec3 spacing(0.3 + 2.7 * u(rng), 0.3 + 2.7 * u(rng), 0.3 + 2.7 * u(rng));
+    const dvec3 axis = glm::normalize(dvec3(g(rng), g(rng), g(rng)));
+    dmat4 i2w = glm::rotate(dmat4(1.0), 6.283 * u(rng), axis);
+    i2w = glm::translate(dmat4(1.0), dvec3(200 * g(rng), 200 * g(rng), 200 * g(rng))) * i2w;
+    i2w = i2w * glm::scale(dmat4(1.0), spacing);
+    const int n[3] = { 12 + pick(20), 12 + pick(20), 12 + pick(20) };
+    const ScalarType types[] = { ScalarType::Float32, ScalarType::UInt16, ScalarType::Int16 };
+    const ScalarType type = types[pick(3)];
+    const dvec3 centreIndex(0.5 * (n[0] - 1) + g(rng), 0.5 * (n[1] - 1) + g(rng), 0.5 * (n[2] - 1) + g(rng));
+    const dvec3 c = dvec3(i2w * glm::dvec4(centreIndex, 1.0));
+    const double minExtent = std::min({ n[0] * spacing.x, n[1] * spacing.y, n[2] * spacing.z });
+    const double R = (0.15 + 0.2 * u(rng)) * minExtent;
+    const double slope = 20.0 / std::min({ spacing.x, spacing.y, spacing.z }); // per world unit
+    Data d = SphereField(n[0], n[1], n[2], i2w, c, R, slope, 100.0, type);
+
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    RenderSettings& set = f.Settings;
+    const SurfaceLocator locators[] = { SurfaceLocator::None, SurfaceLocator::Linear, SurfaceLocator::Bisection,
+      SurfaceLocator::Illinois };
+    set.Locator = locators[pick(4)];
+    set.Tolerance = std::pow(10.0, -2.0 - 5.0 * u(rng));
+    set.Kernel = pick(3) == 0 ? Reconstruction::CubicBSpline : Reconstruction::Trilinear;
+    const GradientMethod gradients[] = { GradientMethod::Analytic, GradientMethod::CentralDifferences,
+      GradientMethod::BSpline };
+    set.Gradient = gradients[pick(3)];
+    const double voxel = d.MinSpacing();
+    set.SampleDistance = (0.1 + 0.9 * u(rng)) * voxel;
+    set.EmptySpaceSkipping = pick(4) != 0;
+    // The camera: outside (most), or inside the sphere (cut faces at the near plane).
+    const dvec3 dir = glm::normalize(dvec3(g(rng), g(rng), g(rng)));
+    const bool inside = pick(8) == 0;
+    const double dist = inside ? 0.3 * R : R + (1 + 2 * u(rng)) * minExtent;
+    const dvec3 eye = c - dist * dir;
+    if (pick(2))
+      Perspective(f, eye, c, 20 + 40 * u(rng), 0.05 * voxel, dist + 4 * minExtent, 24, 24);
+    else
+      Parallel(f, eye, c, 1.2 * R, 1.2 * R, 24, 24, 0.0, dist + 4 * minExtent);
+    SCOPED_TRACE("iteration " + std::to_string(iter) + ": " + Name(set.Locator) + ", " + Name(set.Kernel) +
+      ", tolerance " + std::to_string(set.Tolerance) + ", dt " + std::to_string(set.SampleDistance / voxel) +
+      " voxel, skipping " + std::to_string(set.EmptySpaceSkipping) + (inside ? ", camera inside" : ""));
+
+    // What the settings guarantee (world units): the reconstruction's error, plus the locator's
+    // (None: up to one sample distance; Linear: the chord of the interpolant, a fraction of a
+    // voxel; root finders: the tolerance in gray over the slope), plus integer rounding.
+    const double range = f.Gray[0].Range[1] - f.Gray[0].Range[0];
+    double bound = SphereInterpolationBound(d, R) + 1e-6 * voxel;
+    if (set.Locator == SurfaceLocator::None)
+      bound += set.SampleDistance;
+    else if (set.Locator == SurfaceLocator::Linear)
+      bound += 0.1 * voxel;
+    else
+      bound += set.Tolerance * range / slope;
+    if (type != ScalarType::Float32)
+      bound += 0.5 / slope;
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    Expect e;
+    e.SignedDistance = SphereTruth(c, R);
+    e.Bound = bound;
+    const Summary sum = CheckImage(rc, img, e);
+    hits += sum.Hits;
+    checked += sum.Checked;
+  }
+  std::printf("%d iterations: %d hits, %d checked against the exact sphere\n", iterations, hits, checked);
+  EXPECT_GT(hits, iterations * 50) << "the cameras see the spheres";
+  EXPECT_GT(checked, iterations * 40) << "hits checked against the truth";
+}
+
 TEST(RootFind, EpsilonFarBelowFloatPrecisionTerminatesInTheBracket)
 {
   // f evaluated in float, like the kernels' interpolation: piecewise constant near its root.
