@@ -389,7 +389,15 @@ private:
     }
     double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
     ClipToBox(ray.Origin, ray.Dir, lo, hi, t0, t1);
-    return std::int64_t(std::floor(t1 / this->Dt)) + 1 - k0;
+    // t1 is infinite when the ray never leaves the last cells: keep the lattice index in a
+    // range where k + 1 - k0 cannot overflow (UBSan found it).
+    const double k = std::floor(t1 / this->Dt);
+    constexpr double kLimit = 4.0e18;
+    if (!(k < kLimit))
+    {
+      return std::numeric_limits<std::int64_t>::max() / 2;
+    }
+    return std::int64_t(std::max(k, -kLimit)) + 1 - k0;
   }
 
   /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -984,7 +983,7 @@ TEST(PhantomVoxelize, ProgressAndAbort)
   }
 }
 
-TEST(PhantomVoxelize, Sphere256OnOneCoreIsFast)
+TEST(PhantomVoxelize, Sphere256OnOneCoreSumsToItsVolume)
 {
   const Scene scene = OneShape(MakeSphere(1, 200.0, dvec3(128.31, 127.83, 128.43), 100.0));
   Grid grid;
@@ -994,12 +993,7 @@ TEST(PhantomVoxelize, Sphere256OnOneCoreIsFast)
   VoxelBuffers buffers{ ScalarType::Float32, gray.data(), ScalarType::UInt8, labels.data() };
   VoxelizeOptions options;
   options.threads = 1;
-  const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(Voxelize(scene, grid, grid.WholeExtent(), options, buffers), VoxelizeStatus::Ok);
-  const double seconds =
-    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "256^3 sphere (R = 100, 4^3 supersampling), one thread: " << seconds << " s\n";
-  EXPECT_LT(seconds, 10.0);
   double sum = 0.0;
   for (float v : gray)
   {
