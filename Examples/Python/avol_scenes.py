@@ -185,3 +185,42 @@ class Checks:
             print("%d check(s) failed" % len(self.failures))
             sys.exit(1)
         print("all checks passed")
+
+
+def preset_centre(source):
+    """Where vtkAnalyticPhantomSource's presets are centred: index Dimensions/2 + (0.31, -0.17,
+    0.43), in world coordinates of the source's grid (origin, spacing, direction matrix)."""
+    index = [0.5 * d + o for d, o in zip(source.GetDimensions(), (0.31, -0.17, 0.43))]
+    direction = np.asarray(source.GetDirectionMatrix()).reshape(3, 3)
+    return list(np.asarray(source.GetOrigin()) +
+                direction @ (np.asarray(source.GetSpacing()) * index))
+
+
+def write_png_grid(rows, path, background=(0.1, 0.1, 0.15)):
+    """Writes rows of rendered images (lists of equally sized images; a short row is padded
+    with the background) into one RGB PNG, the first row at the top."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    columns = max(len(r) for r in rows)
+    h, w = None, None
+    bands = []
+    for row in rows:
+        panels = []
+        for image in row:
+            rgba = array(image, "Color").astype(float)
+            alpha = rgba[..., 3:] / 255
+            panels.append(rgba[..., :3] * alpha + 255 * np.asarray(background) * (1 - alpha))
+            h, w = panels[-1].shape[:2]
+        panels += [np.ones((h, w, 3)) * 255 * np.asarray(background)] * (columns - len(panels))
+        bands.append(np.hstack(panels))
+    picture = np.vstack(bands[::-1])  # row 0 of an image is its bottom: the last band first
+    out = vtkImageData()
+    out.SetDimensions(picture.shape[1], picture.shape[0], 1)
+    out.GetPointData().SetScalars(
+        numpy_to_vtk(np.rint(picture).astype(np.uint8).reshape(-1, 3), deep=True))
+    writer = vtkPNGWriter()
+    writer.SetInputData(out)
+    writer.SetFileName(path)
+    writer.Write()
+    if writer.GetErrorCode() != 0:
+        raise RuntimeError("could not write " + path)
+    print("wrote", path)

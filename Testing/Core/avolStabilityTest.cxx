@@ -101,17 +101,6 @@ T Saturate(double v)
   }
 }
 
-dmat4 MakeIndexToWorld(dvec3 spacing, const dmat3& direction = dmat3(1.0), dvec3 origin = dvec3(0.0))
-{
-  dmat3 s(0.0);
-  s[0][0] = spacing.x;
-  s[1][1] = spacing.y;
-  s[2][2] = spacing.z;
-  dmat4 m(direction * s);
-  m[3] = glm::dvec4(origin, 1.0);
-  return m;
-}
-
 /// A volume owned by the test, any gray and label type, with its index -> world transform.
 struct Data
 {
@@ -657,33 +646,6 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
   return sum;
 }
 
-/// Positions (world) of the labelled pixels of two images agree within `tol`, labels equal.
-void ExpectSameHits(const Image& a, const Image& b, double tol, int colourTol, const std::string& what)
-{
-  SCOPED_TRACE(what);
-  ASSERT_EQ(a.Label.size(), b.Label.size());
-  int bad = 0;
-  double worst = 0;
-  for (std::size_t p = 0; p < a.Label.size(); ++p)
-  {
-    if (a.Label[p] != b.Label[p])
-    {
-      if (++bad <= 3)
-        ADD_FAILURE() << "pixel " << p << ": label " << a.Label[p] << " vs " << b.Label[p];
-      continue;
-    }
-    for (int k = 0; k < 3; ++k)
-      worst = std::max(worst, std::fabs(a.Position[3 * p + k] - b.Position[3 * p + k]));
-    for (int k = 0; k < 4; ++k)
-    {
-      if (std::abs(int(a.Color[4 * p + k]) - int(b.Color[4 * p + k])) > colourTol && ++bad <= 3)
-        ADD_FAILURE() << "pixel " << p << ": colour " << int(a.Color[4 * p + k]) << " vs " << int(b.Color[4 * p + k]);
-    }
-  }
-  EXPECT_LE(worst, tol) << "largest position difference";
-  EXPECT_EQ(bad, 0);
-}
-
 void ExpectBitIdentical(const Image& a, const Image& b, const std::string& what)
 {
   SCOPED_TRACE(what);
@@ -728,77 +690,9 @@ double SphereInterpolationBound(const Data& d, double R)
   return 2.0 * (1.0 / 6.0) * h2 / R;
 }
 
-/// First intersection t >= 0 of origin + t dir (unit) with the sphere, or NaN.
-double RaySphere(dvec3 o, dvec3 d, dvec3 c, double R, bool* startsInside = nullptr)
-{
-  const dvec3 m = o - c;
-  const double b = glm::dot(m, d), q = glm::dot(m, m) - R * R;
-  if (startsInside)
-    *startsInside = q < 0;
-  const double disc = b * b - q;
-  if (disc < 0)
-    return kNaN;
-  const double s = std::sqrt(disc);
-  const double t0 = -b - s, t1 = -b + s;
-  if (t0 >= 0)
-    return t0;
-  return t1 >= 0 ? t1 : kNaN;
-}
-
 TEST(Watchdog, ReportsItsTimeout)
 {
   EXPECT_GT(WatchdogSeconds(), 0.0);
-}
-
-/// Residual distance of a world point to the level set `level` of the frame's reconstruction
-/// of volume 0 (trilinear or cubic B-spline, evaluated with avolInterpolation.h):
-/// |g(x) - level| / |grad g(x)| (index units), NaN where the gradient vanishes.
-double LevelSetResidual(const Frame& f, const dvec3& world, double level)
-{
-  const dvec3 p = dvec3(f.WorldToIndex * glm::dvec4(world, 1.0));
-  const VolumeView& v = f.Gray[0];
-  const Cell c = LocateCell(p, v.Dims);
-  float value;
-  vec3 grad;
-  // Reconstruct with the frame's kernel.
-  {
-    float block[64];
-    int idx[3][4];
-    auto gather = [&](auto tag) {
-      using T = decltype(tag);
-      const T* data = static_cast<const T*>(v.Data);
-      if (f.Settings.Kernel == Reconstruction::CubicBSpline)
-      {
-        Gather64(data, v.Dims, v.Inc, c.Base, block, idx);
-        value = BSpline(block, c.Frac, &grad);
-      }
-      else
-      {
-        CornerSteps steps;
-        steps.Set(v.Dims, v.Inc);
-        float corner[8];
-        Gather8(data, steps, steps.Offset(c.Base), corner);
-        value = Trilinear(corner, c.Frac);
-        grad = TrilinearGradient(corner, c.Frac);
-      }
-    };
-    switch (v.Type)
-    {
-      case ScalarType::UInt8:
-        gather(std::uint8_t{});
-        break;
-      case ScalarType::Int16:
-        gather(std::int16_t{});
-        break;
-      case ScalarType::UInt16:
-        gather(std::uint16_t{});
-        break;
-      default:
-        gather(float{});
-    }
-  }
-  const double g = glm::length(dvec3(grad));
-  return g > 0 ? std::fabs(double(value) - level) / g : kNaN;
 }
 
 std::string Name(SurfaceLocator l)
@@ -1006,7 +900,9 @@ TEST(Plateau, ThresholdAlongAWholeFaceAndADegenerateRange)
     plane.Bound = 1e-6;
     const Summary s = CheckImage(rc, img, plane);
     if (eyeX == -3.0)
+    {
       EXPECT_EQ(s.Hits, 256);
+    }
   }
 }
 
@@ -1075,7 +971,9 @@ TEST(Rays, AxesDiagonalsCornersEdgesAndFaces)
               // A ray that starts outside the object and points into it must hit (the plane
               // crosses the whole volume within it).
               if (back > 0 && glm::dot(dir, pl.N) > 0)
+              {
                 EXPECT_EQ(img.Label[0], 1) << what.str();
+              }
             }
   }
   EXPECT_GT(hits, rays / 3);
