@@ -761,6 +761,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   s.Locator = avol::SurfaceLocator(m->GetSurfaceLocator());
   s.Gradient = avol::GradientMethod(m->GetGradientMethod());
   s.Attributes = avol::AttributeKernel(m->GetAttributeInterpolation());
+  s.AttributeThreshold = m->GetAttributeThreshold();
   s.Tolerance = m->GetSurfaceTolerance();
   s.MaxRefinementSteps = m->GetMaximumRefinementSteps();
   s.ReferenceKernel = m->GetUseReferenceKernel() != 0;
@@ -1233,6 +1234,7 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "GradientMethod: " << gradients[this->GradientMethod] << "\n";
   os << indent << "AttributeInterpolation: "
      << (this->AttributeInterpolation == ATTRIBUTE_CUBIC_BSPLINE ? "CubicBSpline (4x4x4)" : "Trilinear (2x2x2)") << "\n";
+  os << indent << "AttributeThreshold: " << this->AttributeThreshold << "\n";
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";

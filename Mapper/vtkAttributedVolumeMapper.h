@@ -165,6 +165,14 @@ public:
   vtkGetMacro(AttributeInterpolation, int);
   void SetAttributeInterpolationToTrilinear() { this->SetAttributeInterpolation(ATTRIBUTE_TRILINEAR); }
   void SetAttributeInterpolationToCubicBSpline() { this->SetAttributeInterpolation(ATTRIBUTE_CUBIC_BSPLINE); }
+  /**
+   * The level of the interpolated indicator that bounds a manual object: 0.5 (default, the
+   * paper's §2.5; two complementary manual objects then share one surface). The paper's fig. 16
+   * renders a one-voxel 26-connected helix with the B-spline indicator and "a slightly lower
+   * threshold to improve connectivity": e.g. 0.2 keeps such a path connected. In [0.05, 0.55].
+   */
+  vtkSetClampMacro(AttributeThreshold, double, 0.05, 0.55);
+  vtkGetMacro(AttributeThreshold, double);
   ///@}
 
   ///@{
@@ -366,6 +374,7 @@ protected:
   int Interpolation = TRILINEAR;
   int SurfaceLocator = LOCATE_BISECTION;
   int AttributeInterpolation = ATTRIBUTE_TRILINEAR;
+  double AttributeThreshold = 0.5;
   double SurfaceTolerance = 1e-3;
   int MaximumRefinementSteps = 30;
   int GradientMethod = GRADIENT_BSPLINE;

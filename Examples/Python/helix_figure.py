@@ -6,12 +6,14 @@ preset: a one-voxel-thin 26-connected path of labelled voxels on 64^3, radius 16
   2. discrete scan-conversion (voxel DDA),
   3. reclassification with attribute interpolation (the 0.5 level of the trilinearly
      interpolated label indicator, trilinear normals),
-  4. the same with cubic B-spline reconstruction (B-spline interpolation and normals).
+  4. as the paper's lower right, "B-spline interpolation and a slightly lower threshold to
+     improve connectivity": the 4^3 B-spline label indicator at 0.2, B-spline normals.
 
 Checks: every panel shows the helix; the reclassified surface points lie closer to the exact
 tube of radius 1/2 voxel around the helix curve than the classical ones (90th percentile and
-largest distance); the B-spline panel's shading differs from the trilinear one. It also counts
-the 4-connected pieces of each silhouette and reports them.
+largest distance); the B-spline panel shows the helix in one piece (panel 3 breaks at the
+26-connected corner links, where the trilinear indicator is 2/8). It also counts the
+4-connected pieces of each silhouette and reports them.
 
   python3 helix_figure.py [--output DIR] [--size PIXELS] [--zoom FACTOR]
 """
@@ -86,9 +88,13 @@ def main():
         mapper.SetGradientMethod(vtkAttributedVolumeMapper.GRADIENT_ANALYTIC)
 
     def bspline():
+        # The paper's lower right: the B-spline and "a slightly lower threshold to improve
+        # connectivity" (the 4^3 B-spline label indicator at 0.2).
         mapper.SetRenderModeToReclassify()
         mapper.SetInterpolationToCubicBSpline()
         mapper.SetGradientMethod(vtkAttributedVolumeMapper.GRADIENT_BSPLINE)
+        mapper.SetAttributeInterpolationToCubicBSpline()
+        mapper.SetAttributeThreshold(0.2)
 
     panels = (("ray casting", mapper.SetRenderModeToPointNearest),
               ("scan-conversion", mapper.SetRenderModeToVoxelDDA),
@@ -115,10 +121,9 @@ def main():
             check(far["reclassification"][k] < far[classical][k],
                   "%s distance to the exact tube: reclassification %.3f < %s %.3f voxel"
                   % (what, far["reclassification"][k], classical, far[classical][k]))
-    shading = [scenes.array(i, "Color")[..., :3].astype(int) for i in images[2:]]
-    changed = (np.abs(shading[0] - shading[1]).max(axis=-1) > 8).mean()
-    check(changed > 0.005, "cubic B-spline shading differs from trilinear in %.1f%% of the pixels"
-          % (100 * changed))
+    connected = pieces(scenes.array(images[3], "Label") != 0)
+    check(connected == 1, "the B-spline indicator at 0.2 renders the helix in one piece (%d)"
+          % connected)
     scenes.write_png(images, os.path.join(args.output, "helix.png"))
     check.finish()
 

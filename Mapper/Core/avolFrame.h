@@ -160,6 +160,9 @@ struct RenderSettings
   SurfaceLocator Locator = SurfaceLocator::Bisection;
   GradientMethod Gradient = GradientMethod::BSpline;
   AttributeKernel Attributes = AttributeKernel::Trilinear;
+  /// The level of the interpolated indicator that bounds a manual object (paper §2.5: 0.5;
+  /// fig. 16 lowers it with the B-spline indicator "to improve connectivity"). In [0.05, 0.55].
+  double AttributeThreshold = 0.5;
   /// Stop when |g - t| < Tolerance * (width of the classification volume's range).
   double Tolerance = 1e-3;
   int MaxRefinementSteps = 30;

@@ -65,6 +65,7 @@ public:
     this->Dt = f.Settings.SampleDistance;
     this->Skipping = f.Settings.EmptySpaceSkipping && !rc.Cells.Empty();
     this->Voxel = rc.VoxelSize;
+    this->AttributeLevel = float(f.Settings.AttributeThreshold);
     for (int a = 0; a < 3; ++a)
     {
       this->CellHi[a] = std::max(this->Dims[a] - 2, 0);
@@ -110,6 +111,7 @@ private:
   double Dt = 1;
   double Voxel = 1; // smallest voxel edge, world units
   int CellHi[3] = { 0, 0, 0 }; // largest base voxel of an interpolation cell
+  float AttributeLevel = 0.5f; // RenderSettings::AttributeThreshold
   bool Skipping = true;
 
   int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
@@ -168,9 +170,12 @@ private:
 
   /// The interpolated binary indicator of object o at a sample (paper §2.5): trilinear over
   /// the 2x2x2 neighbourhood, or the cubic B-spline over 4x4x4. The B-spline's weights of the
-  /// inner 2x2x2 sum to at least (5/6)^3 > 0.5: a cell whose 8 labels are all o is inside, one
-  /// without o outside, so only mixed cells need the 64 labels.
-  float Indicator(const Sample& s, std::uint16_t o) const
+  /// inner 2x2x2 sum to at least (5/6)^3 > 0.55: a cell whose 8 labels are all o is inside for
+  /// any threshold <= 0.55, so only mixed cells need the 64 labels (a cell without o never
+  /// tests o: it is not among the neighbourhood's labels).
+  /// `exact`: the B-spline's value also in uniform cells (surface location needs the function
+  /// itself; classification only its side of the threshold, at most 0.55 < (5/6)^3).
+  float Indicator(const Sample& s, std::uint16_t o, bool exact = false) const
   {
     float v[8];
     int count = 0;
@@ -179,7 +184,7 @@ private:
       v[c] = s.Nb[c] == o ? 1.f : 0.f;
       count += s.Nb[c] == o;
     }
-    if (this->RC.F.Settings.Attributes == AttributeKernel::CubicBSpline && count > 0 && count < 8)
+    if (this->RC.F.Settings.Attributes == AttributeKernel::CubicBSpline && (exact || (count > 0 && count < 8)))
     {
       float block[64];
       int idx[3][4];
@@ -196,7 +201,7 @@ private:
     if (this->Ft.HasManual && obj.Manual)
     {
       ++st.AttributeInterpolations;
-      return Indicator(s, o) >= 0.5f;
+      return Indicator(s, o) >= this->AttributeLevel;
     }
     return InRange(obj, this->GrayOf(s, this->VolumeOf(obj), clock, st));
   }
@@ -583,7 +588,7 @@ private:
       }
       Sample q;
       this->Locate(q, p);
-      return Indicator(q, o) - 0.5f;
+      return Indicator(q, o, true) - this->AttributeLevel;
     };
     double f0, f1;
     if (volume >= 0)
@@ -594,8 +599,8 @@ private:
     else
     {
       st.AttributeInterpolations += 2;
-      f0 = Indicator(prev, o) - 0.5f;
-      f1 = Indicator(cur, o) - 0.5f;
+      f0 = Indicator(prev, o, true) - this->AttributeLevel;
+      f1 = Indicator(cur, o, true) - this->AttributeLevel;
     }
     // f0 == 0: the surface passes through the previous sample itself (e.g. an indicator of
     // exactly 0.5 that lost the tie there).

@@ -134,6 +134,10 @@ std::string RayCaster::Prepare(const Frame& frame)
   {
     return "the sample distance must be positive";
   }
+  if (!(s.AttributeThreshold >= 0.05 && s.AttributeThreshold <= 0.55))
+  {
+    return "the attribute threshold must be in [0.05, 0.55]";
+  }
   if (!(s.Tolerance > 0))
   {
     return "the surface tolerance (epsilon) must be positive";
