@@ -270,6 +270,59 @@ void vtkAttributedObjectTable::SetManual(vtkIdType label, bool manual)
   }
 }
 
+void vtkAttributedObjectTable::SetColorEllipsoid(
+  vtkIdType label, const double centre[3], const double radii[3], const double axes[9])
+{
+  Entry* e = this->Find(label, "colour ellipsoid");
+  if (!e)
+  {
+    return;
+  }
+  static const double identity[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  const double* r = axes ? axes : identity;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(radii[a] > 0) || !std::isfinite(radii[a]) || !std::isfinite(centre[a]))
+    {
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": radii must be positive and finite; not set.");
+      return;
+    }
+    const double n = std::sqrt(r[3 * a] * r[3 * a] + r[3 * a + 1] * r[3 * a + 1] + r[3 * a + 2] * r[3 * a + 2]);
+    if (!(std::fabs(n - 1) < 1e-6))
+    {
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": axis " << a << " is not a unit vector; not set.");
+      return;
+    }
+  }
+  // M = diag(1 / radii) x axes: row a projects onto axis a and scales by its radius.
+  e->ColorClass = true;
+  for (int a = 0; a < 3; ++a)
+  {
+    e->ColorCentre[a] = centre[a];
+    for (int k = 0; k < 3; ++k)
+    {
+      e->ColorMetric[3 * a + k] = r[3 * a + k] / radii[a];
+    }
+  }
+  this->ClassificationModified();
+}
+
+void vtkAttributedObjectTable::ClearColorEllipsoid(vtkIdType label)
+{
+  Entry* e = this->Find(label, "colour ellipsoid");
+  if (e && e->ColorClass)
+  {
+    e->ColorClass = false;
+    this->ClassificationModified();
+  }
+}
+
+bool vtkAttributedObjectTable::GetColorClassified(vtkIdType label) const
+{
+  const Entry* e = this->Find(label);
+  return e ? e->ColorClass : false;
+}
+
 bool vtkAttributedObjectTable::GetManual(vtkIdType label) const
 {
   const Entry* e = this->Find(label);
@@ -338,7 +391,11 @@ void vtkAttributedObjectTable::PrintSelf(ostream& os, vtkIndent indent)
   for (const Entry& e : this->Impl->Entries)
   {
     os << indent.GetNextIndent() << e.Label << " \"" << e.Name << "\" ";
-    if (e.Manual)
+    if (e.ColorClass)
+    {
+      os << "RGB ellipsoid around (" << e.ColorCentre[0] << ", " << e.ColorCentre[1] << ", " << e.ColorCentre[2] << ")";
+    }
+    else if (e.Manual)
     {
       os << "manual";
     }

@@ -73,6 +73,17 @@ public:
   /// Which classification volume the range applies to (0: the mapper's gray-value array).
   void SetClassificationVolume(vtkIdType label, int volume);
   int GetClassificationVolume(vtkIdType label) const;
+  /**
+   * Classification by an ellipsoid in RGB space (paper §3.1, as for the Visible Human's colour
+   * cross-sections) instead of the intensity range: the object is where the colour volume
+   * (vtkAttributedVolumeMapper::SetColorArrayName), trilinearly interpolated, lies inside the
+   * ellipsoid with this centre (0..255 per channel), semi-axis lengths `radii` (> 0) along the
+   * three orthonormal directions `axes` (row-wise, 9 values; nullptr: the R, G, B axes).
+   * ClearColorEllipsoid returns to the range.
+   */
+  void SetColorEllipsoid(vtkIdType label, const double centre[3], const double radii[3], const double axes[9]);
+  void ClearColorEllipsoid(vtkIdType label);
+  bool GetColorClassified(vtkIdType label) const;
   void SetMaterial(vtkIdType label, double ambient, double diffuse, double specular,
     double specularPower);
   void GetMaterial(vtkIdType label, double material[4]) const;
@@ -99,6 +110,9 @@ public:
     bool Manual = false;
     int Volume = 0;
     double Ambient = 0.1, Diffuse = 0.9, Specular = 0.2, SpecularPower = 10;
+    bool ColorClass = false;
+    double ColorCentre[3] = { 0, 0, 0 };
+    double ColorMetric[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // row-wise: |M (rgb - centre)| <= 1
   };
   /// The entry at index i (C++ only; nullptr if out of range).
   const Entry* GetEntry(int i) const;

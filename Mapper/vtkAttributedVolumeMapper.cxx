@@ -740,6 +740,15 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     const double scale = e->Volume >= 0 && e->Volume < avol::Frame::MaxVolumes ? grayViews[e->Volume].Scale : 1.0;
     d.Lower = e->Lower * scale;
     d.Upper = e->Upper * scale;
+    d.ColorClass = e->ColorClass;
+    for (int a = 0; a < 3; ++a)
+    {
+      d.ColorCentre[a] = e->ColorCentre[a];
+      for (int k = 0; k < 3; ++k)
+      {
+        d.ColorMetric[k][a] = e->ColorMetric[3 * a + k]; // glm: [column][row]
+      }
+    }
     d.Volume = e->Volume;
     d.Manual = e->Manual;
     d.Visible = e->Visible;

@@ -82,6 +82,12 @@ struct ObjectDesc
   float Color[3] = { 1, 1, 1 };
   float Opacity = 1;
   float Ambient = 0.1f, Diffuse = 0.9f, Specular = 0.2f, SpecularPower = 10.f;
+  /// Classification by an ellipsoid in RGB space (paper §3.1, the Visible Human) instead of a
+  /// range: inside where |ColorMetric (rgb - ColorCentre)| <= 1, rgb the trilinearly
+  /// interpolated colour volume (0..255 per channel). Needs the frame's ColorData.
+  bool ColorClass = false;
+  dvec3 ColorCentre{ 0.0 };
+  dmat3 ColorMetric{ 1.0 };
 };
 
 struct LightDesc

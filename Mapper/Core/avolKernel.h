@@ -311,6 +311,20 @@ inline vec3 Shade(const RayCaster& rc, const RayCaster::Object& o, const vec3& c
 
 /// World normal from an index-space gradient, facing the viewer; false if the gradient
 /// vanishes (or is not finite).
+/// LocateSurface's answer for a surface of an RGB-ellipsoid object (its normal comes from the
+/// colour field, not from a gray volume or a label indicator).
+constexpr int kColorVolume = -2;
+
+/// Whether the colour of voxel v lies in o's RGB ellipsoid (classical modes: the voxel's own
+/// colour, no interpolation).
+inline bool VoxelColorInside(const RayCaster& rc, const RayCaster::Object& o, const int v[3])
+{
+  const Frame& f = rc.F;
+  const unsigned char* c = f.ColorData + v[0] * f.ColorInc[0] + v[1] * f.ColorInc[1] + v[2] * f.ColorInc[2];
+  const vec3 u = o.ColorMetric * (vec3(c[0], c[1], c[2]) - o.ColorCentre);
+  return glm::dot(u, u) <= 1.f;
+}
+
 inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const dvec3& viewDir, vec3& n)
 {
   if (!(glm::length(grad) > flat))

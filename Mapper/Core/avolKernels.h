@@ -198,6 +198,10 @@ private:
   bool Inside(Sample& s, std::uint16_t o, Clock& clock, Statistics& st) const
   {
     const RayCaster::Object& obj = this->Objects[o];
+    if (this->RC.HasColorClass && obj.ColorClass)
+    {
+      return this->ColorField(s.C, obj) >= 0.f;
+    }
     if (this->Ft.HasManual && obj.Manual)
     {
       ++st.AttributeInterpolations;
@@ -553,6 +557,12 @@ private:
     (void)ray;
     const RayCaster::Object& obj = this->Objects[o];
     const RenderSettings& set = this->RC.F.Settings;
+    if (this->RC.HasColorClass && obj.ColorClass)
+    {
+      StageScope<Clock> scope(clock, StageSurface);
+      x = this->LocateColorSurface(prev, cur, obj, st);
+      return kColorVolume;
+    }
     int volume = -1;
     float threshold = 0, sign = 1; // f = sign * (g - threshold), >= 0 on o's side
     if (!(this->Ft.HasManual && obj.Manual))
@@ -642,6 +652,90 @@ private:
     return volume;
   }
 
+  /// The colour volume's RGB (0..255) at a cell point, trilinear; optionally its Jacobian
+  /// (column a: d rgb / d index_a).
+  vec3 RgbAt(const Cell& c, glm::mat3* jacobian = nullptr) const
+  {
+    const Frame& f = this->RC.F;
+    CornerSteps steps;
+    steps.Set(this->Dims, f.ColorInc);
+    const unsigned char* base = f.ColorData + steps.Offset(c.Base);
+    vec3 rgb;
+    for (int k = 0; k < 3; ++k)
+    {
+      float corner[8];
+      Gather8(base + k, steps, 0, corner);
+      rgb[k] = Trilinear(corner, c.Frac);
+      if (jacobian)
+      {
+        const vec3 g = TrilinearGradient(corner, c.Frac);
+        for (int a = 0; a < 3; ++a)
+        {
+          (*jacobian)[a][k] = g[a];
+        }
+      }
+    }
+    return rgb;
+  }
+
+  /// 1 - |M (rgb - centre)|^2 of o's RGB ellipsoid at a cell point: >= 0 inside (§3.1).
+  float ColorField(const Cell& c, const RayCaster::Object& o) const
+  {
+    const vec3 u = o.ColorMetric * (this->RgbAt(c) - o.ColorCentre);
+    return 1.f - glm::dot(u, u);
+  }
+
+  /// The surface of an RGB-ellipsoid object between two samples (§3.1): the quadric
+  /// |u + s v|^2 = 1 of the colour segment between the samples' interpolated colours gives s in
+  /// closed form (the entering, smaller root; a vanishing quadratic or linear term and a
+  /// negative discriminant are guarded); bisection or Illinois then refine it on the
+  /// trilinear colour field inside the bracket the estimate splits.
+  dvec3 LocateColorSurface(const Sample& prev, const Sample& cur, const RayCaster::Object& o, Statistics& st) const
+  {
+    const RenderSettings& set = this->RC.F.Settings;
+    const dvec3 p0 = prev.P, seg = cur.P - prev.P;
+    if (set.Locator == SurfaceLocator::None)
+    {
+      return cur.P;
+    }
+    const vec3 c0 = this->RgbAt(prev.C), c1 = this->RgbAt(cur.C);
+    const vec3 u = o.ColorMetric * (c0 - o.ColorCentre), v = o.ColorMetric * (c1 - c0);
+    const double a = glm::dot(v, v), b = 2.0 * glm::dot(u, v), c = double(glm::dot(u, u)) - 1.0;
+    double s = 1;
+    if (c <= 0)
+    {
+      s = 0; // the previous sample is already inside (it lost a tie of the overlap rules)
+    }
+    else if (a > 1e-12 * (1.0 + std::fabs(c)))
+    {
+      const double disc = b * b - 4 * a * c;
+      if (disc >= 0)
+      {
+        const double root = (-b - std::sqrt(disc)) / (2 * a);
+        s = root >= 0 && root <= 1 ? root : 1;
+      }
+    }
+    else if (b < 0)
+    {
+      s = std::min(1.0, -c / b);
+    }
+    if (set.Locator == SurfaceLocator::Linear || s <= 0 || s >= 1)
+    {
+      return p0 + s * seg;
+    }
+    auto field = [&](double t) -> double { return this->ColorField(LocateCell(p0 + t * seg, this->Dims), o); };
+    const double fs = field(s);
+    const double lo = fs >= 0 ? 0 : s, hi = fs >= 0 ? s : 1;
+    auto sub = [&](double t) { return field(lo + t * (hi - lo)); };
+    const double segLen = glm::length(seg) * (hi - lo);
+    const double minWidth = segLen > 0 ? 1e-7 / segLen : 1.0;
+    const RootResult r = set.Locator == SurfaceLocator::Bisection
+      ? Bisect(sub, set.Tolerance, set.MaxRefinementSteps, minWidth)
+      : Illinois(sub, sub(0.0), sub(1.0), set.Tolerance, set.MaxRefinementSteps, minWidth);
+    st.RefinementSteps += r.Steps;
+    return p0 + (lo + r.S * (hi - lo)) * seg;
+  }
+
   /// The 4x4x4 block of o's binary indicator around a cell (clamped like Gather64).
   void IndicatorBlock(const Cell& c, std::uint16_t o, float block[64], int idx[3][4]) const
   {
@@ -673,6 +767,15 @@ private:
   {
     const Frame& f = this->RC.F;
     const Cell c = LocateCell(x, this->Dims);
+    if (volume == kColorVolume)
+    {
+      // grad |M (rgb - centre)|^2 = 2 J^T M^T M (rgb - centre), J the colour's Jacobian.
+      const RayCaster::Object& obj = this->Objects[o];
+      glm::mat3 jacobian;
+      const vec3 u = obj.ColorMetric * (this->RgbAt(c, &jacobian) - obj.ColorCentre);
+      const vec3 grad = glm::transpose(jacobian) * (glm::transpose(obj.ColorMetric) * u);
+      return WorldNormal(this->RC, grad, 1e-9f, ray.WorldDir, n);
+    }
     const bool cd = f.Settings.Gradient == GradientMethod::CentralDifferences;
     const bool cubic = this->Ft.BSpline || f.Settings.Gradient == GradientMethod::BSpline;
     if (volume >= 0)
@@ -801,8 +904,9 @@ private:
       const std::uint16_t o = ObjectOf(this->RC, At(this->Labels, f.Labels.Inc, v));
       const RayCaster::Object& obj = this->RC.Objects[o];
       if (o && obj.Drawn &&
-        (obj.Manual || (float(At(this->Gray, f.Gray[0].Inc, v)) >= obj.Lower &&
-                         float(At(this->Gray, f.Gray[0].Inc, v)) <= obj.Upper)))
+        (obj.ColorClass ? VoxelColorInside(this->RC, obj, v)
+                        : (obj.Manual || (float(At(this->Gray, f.Gray[0].Inc, v)) >= obj.Lower &&
+                                            float(At(this->Gray, f.Gray[0].Inc, v)) <= obj.Upper))))
       {
         ++st.Hits;
         const dvec3 x = ray.Origin + tEnter * ray.Dir;
@@ -919,7 +1023,8 @@ private:
       const std::uint16_t o = ObjectOf(this->RC, this->Labels[lo]);
       const RayCaster::Object& obj = this->RC.Objects[o];
       const float g = float(this->Gray[go]);
-      const std::uint16_t cls = o && (obj.Manual || (g >= obj.Lower && g <= obj.Upper)) ? o : 0;
+      const bool inside = obj.ColorClass ? VoxelColorInside(this->RC, obj, v) : (obj.Manual || (g >= obj.Lower && g <= obj.Upper));
+      const std::uint16_t cls = o && inside ? o : 0;
       if (cls && obj.Drawn && cls != previous)
       {
         ++st.Hits;

@@ -142,7 +142,7 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
     {
       for (const ObjectDesc* o : byBit[__builtin_ctzll(bits)])
       {
-        if (o->Manual)
+        if (o->Manual || o->ColorClass)
         {
           active = true;
           break;

@@ -48,7 +48,8 @@ bool SameClassification(const std::vector<ObjectDesc>& a, const std::vector<Obje
   {
     const ObjectDesc &x = a[i], &y = b[i];
     if (x.Label != y.Label || x.Lower != y.Lower || x.Upper != y.Upper || x.Volume != y.Volume ||
-      x.Manual != y.Manual || x.Visible != y.Visible || (x.Opacity > 0) != (y.Opacity > 0))
+      x.Manual != y.Manual || x.Visible != y.Visible || (x.Opacity > 0) != (y.Opacity > 0) ||
+      x.ColorClass != y.ColorClass || (x.ColorClass && (x.ColorCentre != y.ColorCentre || x.ColorMetric != y.ColorMetric)))
     {
       return false;
     }
@@ -120,6 +121,16 @@ std::string RayCaster::Prepare(const Frame& frame)
     {
       err << "object with label " << o.Label << " has lower bound " << o.Lower
           << " above its upper bound " << o.Upper;
+      return err.str();
+    }
+    if (o.ColorClass && (!frame.ColorData || frame.ColorComponents < 3))
+    {
+      err << "object with label " << o.Label << " is classified by an RGB ellipsoid but the frame has no colour volume";
+      return err.str();
+    }
+    if (o.ColorClass && !Finite(glm::dmat4(o.ColorMetric)))
+    {
+      err << "object with label " << o.Label << " has a non-finite colour ellipsoid";
       return err.str();
     }
     if (o.Volume < 0 || o.Volume >= frame.NumberOfVolumes)
@@ -195,6 +206,7 @@ std::string RayCaster::Prepare(const Frame& frame)
   // Per-object constants the kernels read (cheap; colours may change every frame).
   this->Objects.resize(withPlaceholder.size());
   this->HasManual = false;
+  this->HasColorClass = false;
   this->MultiVolume = false;
   for (std::size_t o = 0; o < withPlaceholder.size(); ++o)
   {
@@ -213,6 +225,10 @@ std::string RayCaster::Prepare(const Frame& frame)
     k.SpecularPower = d.SpecularPower;
     k.Label = d.ReportedLabel == ObjectDesc::SameAsLabel ? d.Label : d.ReportedLabel;
     this->HasManual |= o > 0 && d.Manual;
+    k.ColorClass = o > 0 && d.ColorClass;
+    k.ColorMetric = glm::mat3(d.ColorMetric);
+    k.ColorCentre = vec3(d.ColorCentre);
+    this->HasColorClass |= k.ColorClass;
     this->MultiVolume |= d.Volume != 0;
   }
   for (int v = 0; v < frame.NumberOfVolumes; ++v)

@@ -59,6 +59,9 @@ public:
     vec3 Color;
     float Ambient, Diffuse, Specular, SpecularPower;
     std::int64_t Label;
+    bool ColorClass;       // classified by an RGB ellipsoid (ObjectDesc::ColorClass)
+    glm::mat3 ColorMetric; // its metric and centre
+    vec3 ColorCentre;
   };
   struct State;
   using TileKernel = void (*)(const RayCaster&, const Tile&, const Buffers&, Statistics&);
@@ -75,6 +78,7 @@ public:
   double DomainLo[3] = {}, DomainHi[3] = {};
   double VoxelSize = 1; // smallest voxel edge in world units
   bool HasManual = false;
+  bool HasColorClass = false; // some object is classified by an RGB ellipsoid
   bool MultiVolume = false;
 
 private:

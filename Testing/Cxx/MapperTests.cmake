@@ -3,7 +3,8 @@ vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests NO_VALID
   TestAttributedVolumeMapperAccuracy.cxx
   TestAttributedVolumeMapperPick.cxx
   TestAttributedVolumeMapperMultiModality.cxx
-  TestAttributedVolumeMapperThinObjects.cxx)
+  TestAttributedVolumeMapperThinObjects.cxx
+  TestAttributedVolumeMapperColorClasses.cxx)
 # Regression images (baselines in Testing/Data/Baseline), rendered through a render window.
 vtk_add_test_cxx(vtkAttributedVolumeCxxTests avol_tests
   TestAttributedVolumeMapperViews.cxx
