@@ -485,18 +485,7 @@ private:
     dvec3 under = dmat3(f.WorldToIndex) * -dvec3(n);
     const double len = glm::length(under);
     const dvec3 q = len > 0 ? x + (f.Settings.ColorDepth / len) * under : x;
-    const Cell c = LocateCell(q, this->Dims);
-    CornerSteps steps;
-    steps.Set(this->Dims, f.ColorInc);
-    const unsigned char* base = f.ColorData + steps.Offset(c.Base);
-    vec3 rgb;
-    for (int k = 0; k < 3; ++k)
-    {
-      float corner[8];
-      Gather8(base + k, steps, 0, corner);
-      rgb[k] = Trilinear(corner, c.Frac) / 255.f;
-    }
-    return rgb;
+    return this->RgbAt(LocateCell(q, this->Dims)) / 255.f;
   }
 
   /// Shadow transmittance of each light at a surface point: a ray toward the light through

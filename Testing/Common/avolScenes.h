@@ -45,7 +45,7 @@ inline bool FileExists(const std::string& path)
 struct Head
 {
   vtkSmartPointer<vtkImageData> Image; // "Intensity" (ch2, active scalars) and "Labels" (aal)
-  vtkSmartPointer<vtkMatrix4x4> IndexToRAS; // the NIfTI qform: use as the vtkVolume's user matrix
+  vtkSmartPointer<vtkMatrix4x4> IndexToRAS; // the NIfTI qform (else sform): the vtkVolume's user matrix
   std::string Problem;                  // why it could not be loaded (empty when loaded)
 };
 
@@ -74,9 +74,14 @@ inline Head LoadColin27()
   labels->SetName("Labels");
   h.Image->GetPointData()->AddArray(labels);
   h.IndexToRAS = vtkSmartPointer<vtkMatrix4x4>::New();
+  // ch2.nii.gz carries only an sform: use the qform if there is one, else the sform.
   if (vtkMatrix4x4* q = g->GetQFormMatrix())
   {
     h.IndexToRAS->DeepCopy(q);
+  }
+  else if (vtkMatrix4x4* sform = g->GetSFormMatrix())
+  {
+    h.IndexToRAS->DeepCopy(sform);
   }
   return h;
 }
