@@ -246,6 +246,20 @@ bool vtkAttributedObjectTable::GetVisibility(vtkIdType label) const
   return e ? e->Visible : false;
 }
 
+void vtkAttributedObjectTable::SetAllManual(bool manual)
+{
+  bool changed = false;
+  for (Entry& e : this->Impl->Entries)
+  {
+    changed |= e.Manual != manual;
+    e.Manual = manual;
+  }
+  if (changed)
+  {
+    this->ClassificationModified();
+  }
+}
+
 void vtkAttributedObjectTable::SetAllVisible(bool visible)
 {
   bool changed = false;

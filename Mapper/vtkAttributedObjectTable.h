@@ -91,6 +91,9 @@ public:
 
   /// Shows or hides every object.
   void SetAllVisible(bool visible);
+  /// Thresholding off for the whole scene (paper fig. 17): every object classified by its
+  /// interpolated label indicator (true), or every one by its range again (false).
+  void SetAllManual(bool manual);
 
   /// Time of the last change of what decides membership (not colours or materials).
   vtkMTimeType GetClassificationMTime() const;
