@@ -38,3 +38,18 @@ vtk_module_autoinit(TARGETS attributedvolume-effects-benchmark MODULES
   AttributedVolume::AttributedVolume VTK::RenderingCore)
 add_test(NAME AttributedVolumeBenchmark-EffectsSmoke COMMAND attributedvolume-effects-benchmark --smoke)
 set_tests_properties(AttributedVolumeBenchmark-EffectsSmoke PROPERTIES LABELS "benchmark" TIMEOUT 120)
+
+# Frame times against vtkFixedPointVolumeRayCastMapper (Testing/Benchmarks/PerformanceBenchmark.cxx).
+add_executable(attributedvolume-performance-benchmark PerformanceBenchmark.cxx)
+target_link_libraries(attributedvolume-performance-benchmark PRIVATE AttributedVolume::AttributedVolume
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::RenderingCore VTK::RenderingVolume
+  VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::IOImage)
+target_include_directories(attributedvolume-performance-benchmark PRIVATE
+  "${PROJECT_SOURCE_DIR}/Testing/Common" "${PROJECT_SOURCE_DIR}/Filters")
+target_compile_options(attributedvolume-performance-benchmark PRIVATE -Wall -Wextra)
+vtk_module_autoinit(TARGETS attributedvolume-performance-benchmark MODULES
+  AttributedVolume::AttributedVolume VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume
+  VTK::RenderingVolumeOpenGL2)
+add_test(NAME AttributedVolumeBenchmark-PerformanceSmoke
+  COMMAND attributedvolume-performance-benchmark --smoke)
+set_tests_properties(AttributedVolumeBenchmark-PerformanceSmoke PROPERTIES LABELS "benchmark" TIMEOUT 180)

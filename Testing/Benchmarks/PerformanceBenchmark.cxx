@@ -1,0 +1,310 @@
+// attributedvolume-performance-benchmark: frame times of vtkAttributedVolumeMapper against
+// vtkFixedPointVolumeRayCastMapper, side by side in one run (the performance issue's tables).
+//
+//  1. The Colin27 head (ch2 + AAL), 512 x 512, a camera path of 8 views around the head: our
+//     mapper with the skin by threshold plus the 116 AAL regions, one light, bisection 1e-3,
+//     sample distance 0.5 voxel (RenderToImage), against the FixedPoint mapper on ch2 with an
+//     opaque skin transfer function at 35, shading on, sample distance 1 voxel (offscreen
+//     window, Render + glFinish). Median over the path, both interleaved view by view.
+//  2. Image size 256^2 .. 2048^2 (head, one view): ms and ms per megapixel.
+//  3. Volume size: the sphere phantom at 128^3 .. 512^3, 512^2 image.
+//  4. Threads 1 and 2 (head, 512^2).
+//  5. Interactive: the window asking for 15 frames per second (Render in a window, the
+//     mapper's automatic image sample distance): frame time and the image sample distance used.
+//  6. Memory: peak resident set size of the process after the head frames, and the size of
+//     the input arrays.
+//
+//   attributedvolume-performance-benchmark [--frames N] [--smoke]
+#include "vtkAnalyticPhantomSource.h"
+#include "vtkAttributedObjectTable.h"
+#include "vtkAttributedVolumeMapper.h"
+
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include "avolScenes.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b)
+{
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double Median(std::vector<double> v)
+{
+  if (v.empty())
+    return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Our mapper, headless.
+struct Ours
+{
+  vtkNew<vtkAttributedObjectTable> Table;
+  vtkNew<vtkAttributedVolumeMapper> Mapper;
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkRenderer> Renderer;
+  Ours(vtkImageData* image, vtkMatrix4x4* user)
+  {
+    this->Mapper->SetInputDataObject(image);
+    this->Mapper->SetObjectTable(this->Table);
+    this->Mapper->SetSurfaceLocatorToBisection();
+    this->Mapper->SetSurfaceTolerance(1e-3);
+    this->Volume->SetMapper(this->Mapper);
+    if (user)
+      this->Volume->SetUserMatrix(user);
+    this->Renderer->AddVolume(this->Volume);
+  }
+  double Frame(vtkCamera* cam, int w, int h)
+  {
+    this->Renderer->GetActiveCamera()->DeepCopy(cam);
+    this->Renderer->ResetCameraClippingRange();
+    vtkNew<vtkImageData> out;
+    const Clock::time_point t0 = Clock::now();
+    this->Mapper->RenderToImage(this->Renderer, this->Volume, w, h, out);
+    return Ms(t0, Clock::now());
+  }
+};
+
+/// VTK's CPU ray caster with an opaque step transfer function, in an offscreen window.
+struct FixedPoint
+{
+  vtkNew<vtkFixedPointVolumeRayCastMapper> Mapper;
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkRenderWindow> Window;
+  FixedPoint(vtkImageData* image, vtkMatrix4x4* user, double threshold, double sampleDistance)
+  {
+    this->Mapper->SetInputData(image);
+    this->Mapper->SetSampleDistance(sampleDistance);
+    this->Mapper->SetInteractiveSampleDistance(sampleDistance);
+    this->Mapper->AutoAdjustSampleDistancesOff();
+    this->Mapper->SetImageSampleDistance(1.0);
+    vtkNew<vtkPiecewiseFunction> opacity;
+    opacity->AddPoint(threshold - 0.5, 0.0);
+    opacity->AddPoint(threshold, 1.0);
+    opacity->AddPoint(1e6, 1.0);
+    vtkNew<vtkColorTransferFunction> colour;
+    colour->AddRGBPoint(0, 0.95, 0.78, 0.66);
+    colour->AddRGBPoint(1e6, 0.95, 0.78, 0.66);
+    vtkNew<vtkVolumeProperty> prop;
+    prop->SetScalarOpacity(opacity);
+    prop->SetColor(colour);
+    prop->ShadeOn();
+    prop->SetInterpolationTypeToLinear();
+    this->Volume->SetMapper(this->Mapper);
+    this->Volume->SetProperty(prop);
+    if (user)
+      this->Volume->SetUserMatrix(user);
+    this->Renderer->AddVolume(this->Volume);
+    this->Window->SetOffScreenRendering(1);
+    this->Window->AddRenderer(this->Renderer);
+  }
+  double Frame(vtkCamera* cam, int w, int h)
+  {
+    this->Window->SetSize(w, h);
+    this->Renderer->GetActiveCamera()->DeepCopy(cam);
+    this->Renderer->ResetCameraClippingRange();
+    const Clock::time_point t0 = Clock::now();
+    this->Window->Render();
+    this->Window->WaitForCompletion();
+    return Ms(t0, Clock::now());
+  }
+};
+
+void View(vtkCamera* cam, const double centre[3], double azimuth)
+{
+  avol::scenes::LookFrom(cam, centre, "left", 600);
+  cam->SetViewAngle(30);
+  cam->Azimuth(azimuth);
+  cam->Elevation(15);
+  cam->OrthogonalizeViewUp();
+}
+
+double PeakRssMiB()
+{
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  int frames = 8;
+  bool smoke = false;
+  for (int i = 1; i < argc; ++i)
+  {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--smoke"))
+      smoke = true;
+    else
+    {
+      std::fprintf(stderr, "usage: %s [--frames N] [--smoke]\n", argv[0]);
+      return 2;
+    }
+  }
+  avol::scenes::Head head = avol::scenes::LoadColin27();
+  if (!head.Problem.empty())
+  {
+    std::printf("no head: %s\n", head.Problem.c_str());
+    return smoke ? 0 : 1;
+  }
+  const int size = smoke ? 128 : 512;
+  if (smoke)
+    frames = 2;
+  Ours ours(head.Image, head.IndexToRAS);
+  avol::scenes::FillHeadTable(ours.Table);
+  FixedPoint peer(head.Image, head.IndexToRAS, 35.0, head.Image->GetSpacing()[0]);
+  ours.Mapper->AutoAdjustSampleDistancesOff();
+  ours.Mapper->SetSampleDistance(0.5 * head.Image->GetSpacing()[0]);
+  double b[6];
+  ours.Volume->GetBounds(b);
+  const double centre[3] = { 0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]) };
+  vtkNew<vtkCamera> cam;
+
+  std::printf("# Performance: vtkAttributedVolumeMapper vs vtkFixedPointVolumeRayCastMapper\n\n");
+  // 1. The head along a camera path, interleaved.
+  {
+    std::vector<double> a, f;
+    View(cam, centre, 0);
+    ours.Frame(cam, size, size); // builds the acceleration structures
+    peer.Frame(cam, size, size);
+    for (int k = 0; k < frames; ++k)
+    {
+      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      a.push_back(ours.Frame(cam, size, size));
+      f.push_back(peer.Frame(cam, size, size));
+    }
+    std::printf("## Colin27 head, %d x %d, %d views around the head (median ms)\n\n", size, size, frames);
+    std::printf("| renderer | frame ms | ratio to FixedPoint |\n|---|---|---|\n");
+    std::printf("| vtkAttributedVolumeMapper: skin + 116 AAL regions, bisection 1e-3, 0.5 voxel | %.1f | %.2f |\n",
+      Median(a), Median(a) / Median(f));
+    std::printf("| vtkFixedPointVolumeRayCastMapper: opaque skin TF at 35, shaded, 1 voxel | %.1f | 1.00 |\n\n",
+      Median(f));
+  }
+  View(cam, centre, -35);
+  // 2. Image size.
+  {
+    std::printf("## Image size (head, one view)\n\n| pixels | ours ms | ours ms / Mpixel | FixedPoint ms |\n|---|---|---|---|\n");
+    for (int s : smoke ? std::vector<int>{ 64, 128 } : std::vector<int>{ 256, 512, 1024, 2048 })
+    {
+      std::vector<double> a, f;
+      for (int k = 0; k < std::max(1, frames / 2); ++k)
+      {
+        a.push_back(ours.Frame(cam, s, s));
+        f.push_back(peer.Frame(cam, s, s));
+      }
+      std::printf("| %d^2 | %.1f | %.1f | %.1f |\n", s, Median(a), Median(a) / (s * double(s) / 1e6), Median(f));
+    }
+    std::printf("\n");
+  }
+  // 4. Threads.
+  {
+    std::printf("## Threads (head, %d^2)\n\n| threads | ms |\n|---|---|\n", size);
+    for (int t : { 1, 2 })
+    {
+      ours.Mapper->SetNumberOfThreads(t);
+      std::vector<double> a;
+      for (int k = 0; k < std::max(1, frames / 2); ++k)
+        a.push_back(ours.Frame(cam, size, size));
+      std::printf("| %d | %.1f |\n", t, Median(a));
+    }
+    ours.Mapper->SetNumberOfThreads(0);
+    std::printf("\n");
+  }
+  // 6. Memory.
+  {
+    vtkDataArray* g = head.Image->GetPointData()->GetScalars();
+    vtkDataArray* l = head.Image->GetPointData()->GetArray("Labels");
+    const double inputMiB = (g->GetActualMemorySize() + l->GetActualMemorySize()) / 1024.0;
+    std::printf("## Memory\n\ninput arrays %.1f MiB; peak RSS of this process %.1f MiB (VTK, both mappers, "
+                "an OpenGL context included)\n\n",
+      inputMiB, PeakRssMiB());
+  }
+  // 5. Interactive: a window asking for 15 frames per second.
+  {
+    vtkNew<vtkRenderWindow> win;
+    win->SetOffScreenRendering(1);
+    win->SetSize(size, size);
+    vtkNew<vtkRenderer> ren;
+    vtkNew<vtkVolume> vol;
+    vol->SetMapper(ours.Mapper);
+    vol->SetUserMatrix(head.IndexToRAS);
+    ren->AddVolume(vol);
+    win->AddRenderer(ren);
+    ren->GetActiveCamera()->DeepCopy(cam);
+    ren->ResetCameraClippingRange();
+    win->Render();
+    win->SetDesiredUpdateRate(15);
+    std::vector<double> t, isd;
+    for (int k = 0; k < frames; ++k)
+    {
+      ren->GetActiveCamera()->Azimuth(3);
+      ren->ResetCameraClippingRange();
+      const Clock::time_point t0 = Clock::now();
+      win->Render();
+      win->WaitForCompletion();
+      t.push_back(Ms(t0, Clock::now()));
+      isd.push_back(ours.Mapper->GetLastImageSampleDistance());
+    }
+    win->SetDesiredUpdateRate(0.0001);
+    const Clock::time_point t0 = Clock::now();
+    win->Render();
+    win->WaitForCompletion();
+    const double still = Ms(t0, Clock::now());
+    std::printf("## Interactive (window %d^2, DesiredUpdateRate 15)\n\nmedian frame %.1f ms at image sample "
+                "distance %.2f (66.7 ms is 15 fps); the still frame after: %.1f ms at %.2f\n",
+      size, Median(t), Median(isd), still, ours.Mapper->GetLastImageSampleDistance());
+  }
+  // 3. Volume size: the sphere phantom.
+  if (!smoke)
+  {
+    std::printf("\n## Volume size (sphere phantom, R = 0.35 of the grid, 512^2)\n\n| grid | ms |\n|---|---|\n");
+    for (int n : { 128, 256, 512 })
+    {
+      vtkNew<vtkAnalyticPhantomSource> src;
+      src->SetDimensions(n, n, n);
+      src->SetSupersampling(1);
+      src->SetPresetToSphere(0.35 * n);
+      src->Update();
+      Ours o(src->GetOutput(), nullptr);
+      o.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+      vtkNew<vtkCamera> c;
+      o.Renderer->ResetCamera(src->GetOutput()->GetBounds());
+      c->DeepCopy(o.Renderer->GetActiveCamera());
+      c->Azimuth(30);
+      c->Elevation(20);
+      o.Frame(c, 512, 512);
+      std::vector<double> a;
+      for (int k = 0; k < 3; ++k)
+        a.push_back(o.Frame(c, 512, 512));
+      std::printf("| %d^3 | %.1f |\n", n, Median(a));
+    }
+  }
+  return 0;
+}
