@@ -993,8 +993,9 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {
-    // Interaction: as many rays as fit into 1 / rate (90% of it, the rest is compositing).
-    const double rays = 0.9 / rate / impl.SecondsPerRay;
+    // Interaction: as many rays as fit into 70% of 1 / rate (the rest: compositing, the
+    // window's own work, and the estimate's lag of one frame).
+    const double rays = 0.7 / rate / impl.SecondsPerRay;
     const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
     isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
   }
