@@ -198,7 +198,7 @@ private:
   bool Inside(Sample& s, std::uint16_t o, Clock& clock, Statistics& st) const
   {
     const RayCaster::Object& obj = this->Objects[o];
-    if (this->RC.HasColorClass && obj.ColorClass)
+    if (this->Ft.HasManual && obj.ColorClass)
     {
       return this->ColorField(s.C, obj) >= 0.f;
     }
@@ -546,7 +546,7 @@ private:
     (void)ray;
     const RayCaster::Object& obj = this->Objects[o];
     const RenderSettings& set = this->RC.F.Settings;
-    if (this->RC.HasColorClass && obj.ColorClass)
+    if (this->Ft.HasManual && obj.ColorClass)
     {
       StageScope<Clock> scope(clock, StageSurface);
       x = this->LocateColorSurface(prev, cur, obj, st);

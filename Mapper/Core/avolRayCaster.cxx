@@ -206,7 +206,6 @@ std::string RayCaster::Prepare(const Frame& frame)
   // Per-object constants the kernels read (cheap; colours may change every frame).
   this->Objects.resize(withPlaceholder.size());
   this->HasManual = false;
-  this->HasColorClass = false;
   this->MultiVolume = false;
   for (std::size_t o = 0; o < withPlaceholder.size(); ++o)
   {
@@ -228,7 +227,7 @@ std::string RayCaster::Prepare(const Frame& frame)
     k.ColorClass = o > 0 && d.ColorClass;
     k.ColorMetric = glm::mat3(d.ColorMetric);
     k.ColorCentre = vec3(d.ColorCentre);
-    this->HasColorClass |= k.ColorClass;
+    this->HasManual |= k.ColorClass;
     this->MultiVolume |= d.Volume != 0;
   }
   for (int v = 0; v < frame.NumberOfVolumes; ++v)

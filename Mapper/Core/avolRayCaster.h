@@ -77,8 +77,9 @@ public:
   float FlatGradient[Frame::MaxVolumes] = {};
   double DomainLo[3] = {}, DomainHi[3] = {};
   double VoxelSize = 1; // smallest voxel edge in world units
+  // Some object is not classified by a gray range: manual (label indicator) or an RGB
+  // ellipsoid. Selects the kernels that test for those (a compile-time feature).
   bool HasManual = false;
-  bool HasColorClass = false; // some object is classified by an RGB ellipsoid
   bool MultiVolume = false;
 
 private:
