@@ -195,28 +195,6 @@ bool InPlaceLabel(int type, avol::LabelType& out)
   }
 }
 
-bool IsIntegerType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 void SetView(const ArrayView& a, const int dims[3], const void*& data, int outDims[3], avol::index_t inc[3])
 {
   const int nc = a.Read == a.Source ? a.Source->GetNumberOfComponents() : 1;
@@ -277,6 +255,28 @@ int vtkAttributedVolumeMapper::FillInputPortInformation(int port, vtkInformation
     info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
   return 1;
+}
+
+bool vtkAttributedVolumeMapper::IsLabelType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
 }
 
 void vtkAttributedVolumeMapper::SetLabelMapConnection(vtkAlgorithmOutput* output)
@@ -445,7 +445,7 @@ std::string FrameBuilder::Arrays(
   {
     return "the gray-value and label arrays must have one value per point of the image";
   }
-  if (!IsIntegerType(labels->GetDataType()))
+  if (!vtkAttributedVolumeMapper::IsLabelType(labels->GetDataType()))
   {
     return std::string("the label array \"") + (labels->GetName() ? labels->GetName() : "") +
       "\" has the non-integer type " + labels->GetDataTypeAsString();

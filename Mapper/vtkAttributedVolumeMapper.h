@@ -72,6 +72,8 @@ public:
    * else its active scalars).
    */
   void SetLabelMapConnection(vtkAlgorithmOutput* output);
+  /// Whether a VTK data type can hold a label map (any integer type).
+  static bool IsLabelType(int vtkDataType);
   void SetLabelMapData(vtkImageData* labels);
   vtkSetStringMacro(LabelArrayName);
   vtkGetStringMacro(LabelArrayName);

@@ -879,33 +879,11 @@ vtkDataArray* PickArray(vtkImageData* image, const std::string& name, bool nameR
   return a;
 }
 
-bool IsIntegerType(int t)
-{
-  switch (t)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 /// The label array the mapper reads: integers (a float label map of whole numbers is converted).
 vtkSmartPointer<vtkDataArray> LabelArray(vtkDataArray* a, const std::string& path)
 {
   vtkSmartPointer<vtkDataArray> out;
-  if (IsIntegerType(a->GetDataType()))
+  if (vtkAttributedVolumeMapper::IsLabelType(a->GetDataType()))
   {
     out.TakeReference(a->NewInstance());
     out->ShallowCopy(a);

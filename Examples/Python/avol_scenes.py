@@ -155,17 +155,7 @@ def write_png(images, path, background=(0.1, 0.1, 0.15)):
         alpha = rgba[..., 3:] / 255
         rows.append(rgba[..., :3] * alpha + 255 * np.asarray(background) * (1 - alpha))
     row = np.hstack(rows)
-    out = vtkImageData()
-    out.SetDimensions(row.shape[1], row.shape[0], 1)
-    out.GetPointData().SetScalars(
-        numpy_to_vtk(np.rint(row).astype(np.uint8).reshape(-1, 3), deep=True))
-    writer = vtkPNGWriter()
-    writer.SetInputData(out)
-    writer.SetFileName(path)
-    writer.Write()
-    if writer.GetErrorCode() != 0:
-        raise RuntimeError("could not write " + path)
-    print("wrote", path)
+    _write_rgb_png(row, path)
 
 
 class Checks:
@@ -213,10 +203,15 @@ def write_png_grid(rows, path, background=(0.1, 0.1, 0.15)):
         panels += [np.ones((h, w, 3)) * 255 * np.asarray(background)] * (columns - len(panels))
         bands.append(np.hstack(panels))
     picture = np.vstack(bands[::-1])  # row 0 of an image is its bottom: the last band first
+    _write_rgb_png(picture, path)
+
+
+def _write_rgb_png(rgb, path):
+    """Writes an H x W x 3 array (0..255, row 0 at the bottom) as a PNG."""
     out = vtkImageData()
-    out.SetDimensions(picture.shape[1], picture.shape[0], 1)
+    out.SetDimensions(rgb.shape[1], rgb.shape[0], 1)
     out.GetPointData().SetScalars(
-        numpy_to_vtk(np.rint(picture).astype(np.uint8).reshape(-1, 3), deep=True))
+        numpy_to_vtk(np.rint(rgb).astype(np.uint8).reshape(-1, 3), deep=True))
     writer = vtkPNGWriter()
     writer.SetInputData(out)
     writer.SetFileName(path)
