@@ -36,6 +36,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 vtkStandardNewMacro(vtkAttributedVolumeMapper);
@@ -904,6 +905,27 @@ int vtkAttributedVolumeMapper::RenderToImage(
     vtkErrorMacro("RenderToImage needs an output image.");
     return 0;
   }
+  // The arrays of a previous frame of the same size are written again (every pixel is), not
+  // allocated anew: fresh memory costs page faults on every frame.
+  vtkPointData* previous = output->GetPointData();
+  const vtkIdType pixels = vtkIdType(std::max(width, 0)) * std::max(height, 0);
+  auto reuse = [previous, pixels](const char* name, int components, auto* typed) {
+    using A = std::remove_pointer_t<decltype(typed)>;
+    vtkSmartPointer<A> a = A::SafeDownCast(previous->GetArray(name));
+    if (!a || a->GetNumberOfComponents() != components || a->GetNumberOfTuples() != pixels)
+    {
+      a = vtkSmartPointer<A>::New();
+      a->SetName(name);
+      a->SetNumberOfComponents(components);
+      a->SetNumberOfTuples(pixels);
+    }
+    return a;
+  };
+  const auto color = reuse("Color", 4, static_cast<vtkUnsignedCharArray*>(nullptr));
+  const auto position = reuse("Position", 3, static_cast<vtkDoubleArray*>(nullptr));
+  const auto normal = reuse("Normal", 3, static_cast<vtkFloatArray*>(nullptr));
+  const auto label = reuse("Label", 1, static_cast<vtkIntArray*>(nullptr));
+  const auto depth = reuse("Depth", 1, static_cast<vtkFloatArray*>(nullptr));
   output->Initialize();
   if (width < 1 || height < 1)
   {
@@ -931,25 +953,6 @@ int vtkAttributedVolumeMapper::RenderToImage(
   this->LastSampleDistance = frame.Settings.SampleDistance;
 
   output->SetDimensions(width, height, 1);
-  const vtkIdType n = vtkIdType(width) * height;
-  vtkNew<vtkUnsignedCharArray> color;
-  color->SetName("Color");
-  color->SetNumberOfComponents(4);
-  color->SetNumberOfTuples(n);
-  vtkNew<vtkDoubleArray> position;
-  position->SetName("Position");
-  position->SetNumberOfComponents(3);
-  position->SetNumberOfTuples(n);
-  vtkNew<vtkFloatArray> normal;
-  normal->SetName("Normal");
-  normal->SetNumberOfComponents(3);
-  normal->SetNumberOfTuples(n);
-  vtkNew<vtkIntArray> label;
-  label->SetName("Label");
-  label->SetNumberOfTuples(n);
-  vtkNew<vtkFloatArray> depth;
-  depth->SetName("Depth");
-  depth->SetNumberOfTuples(n);
 
   avol::Buffers out;
   out.Color = color->GetPointer(0);
@@ -968,6 +971,11 @@ int vtkAttributedVolumeMapper::RenderToImage(
   {
     output->Initialize();
     return 0;
+  }
+  for (vtkDataArray* a : { static_cast<vtkDataArray*>(color), static_cast<vtkDataArray*>(position),
+         static_cast<vtkDataArray*>(normal), static_cast<vtkDataArray*>(label), static_cast<vtkDataArray*>(depth) })
+  {
+    a->Modified();
   }
   vtkPointData* pd = output->GetPointData();
   pd->AddArray(color);

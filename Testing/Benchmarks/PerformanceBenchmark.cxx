@@ -78,13 +78,13 @@ struct Ours
       this->Volume->SetUserMatrix(user);
     this->Renderer->AddVolume(this->Volume);
   }
+  vtkNew<vtkImageData> Out; // reused from frame to frame, as an application would
   double Frame(vtkCamera* cam, int w, int h)
   {
     this->Renderer->GetActiveCamera()->DeepCopy(cam);
     this->Renderer->ResetCameraClippingRange();
-    vtkNew<vtkImageData> out;
     const Clock::time_point t0 = Clock::now();
-    this->Mapper->RenderToImage(this->Renderer, this->Volume, w, h, out);
+    this->Mapper->RenderToImage(this->Renderer, this->Volume, w, h, this->Out);
     return Ms(t0, Clock::now());
   }
 };

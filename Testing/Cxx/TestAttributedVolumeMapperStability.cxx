@@ -586,9 +586,25 @@ int TestAttributedVolumeMapperStability(int, char*[])
       }
       images.push_back(bytes);
     }
+    // The same output image passed again (its arrays are reused, not reallocated), after a
+    // frame of another scene wrote other values into them: the same bytes as a fresh image.
+    vtkNew<vtkImageData> reused;
+    r.Table->SetOpacity(1, 1.0);
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a frame into the reused image");
+    r.Table->SetOpacity(1, 0.6);
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a second frame into it");
+    std::string bytes;
+    for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
+    {
+      vtkDataArray* arr = reused->GetPointData()->GetArray(a);
+      bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
+        std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
+    }
+    images.push_back(bytes);
     for (std::size_t i = 1; i < images.size(); ++i)
       EXPECT(images[i] == images[0], "run %zu differs from the single-threaded image", i);
-    std::printf("%-48s %zu runs bit-identical\n", "threads 1, 2, 8, 2, 1", images.size());
+    std::printf("%-48s %zu runs bit-identical (the last into a reused output image)\n", "threads 1, 2, 8, 2, 1",
+      images.size());
   }
 
   if (Failures)
