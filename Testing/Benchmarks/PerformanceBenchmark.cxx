@@ -179,7 +179,6 @@ int main(int argc, char* argv[])
     frames = 2;
   Ours ours(head.Image, head.IndexToRAS);
   avol::scenes::FillHeadTable(ours.Table);
-  FixedPoint peer(head.Image, head.IndexToRAS, 35.0, head.Image->GetSpacing()[0]);
   ours.Mapper->AutoAdjustSampleDistancesOff();
   ours.Mapper->SetSampleDistance(0.5 * head.Image->GetSpacing()[0]);
   double b[6];
@@ -188,6 +187,24 @@ int main(int argc, char* argv[])
   vtkNew<vtkCamera> cam;
 
   std::printf("# Performance: vtkAttributedVolumeMapper vs vtkFixedPointVolumeRayCastMapper\n\n");
+  View(cam, centre, -35);
+  ours.Frame(cam, size, size); // builds the acceleration structures
+  // 4. Threads, measured first, before any OpenGL window (and its driver threads) exists.
+  {
+    std::printf("## Threads (head, %d^2)\n\n| threads | ms |\n|---|---|\n", size);
+    for (int t : { 1, 2 })
+    {
+      ours.Mapper->SetNumberOfThreads(t);
+      std::vector<double> a;
+      for (int k = 0; k < std::max(1, frames / 2); ++k)
+        a.push_back(ours.Frame(cam, size, size));
+      std::printf("| %d | %.1f |\n", t, Median(a));
+    }
+    ours.Mapper->SetNumberOfThreads(0);
+    std::printf("\n");
+  }
+  FixedPoint peer(head.Image, head.IndexToRAS, 35.0, head.Image->GetSpacing()[0]);
+
   // 1. The head along a camera path, interleaved.
   {
     std::vector<double> a, f;
@@ -221,20 +238,6 @@ int main(int argc, char* argv[])
       }
       std::printf("| %d^2 | %.1f | %.1f | %.1f |\n", s, Median(a), Median(a) / (s * double(s) / 1e6), Median(f));
     }
-    std::printf("\n");
-  }
-  // 4. Threads.
-  {
-    std::printf("## Threads (head, %d^2)\n\n| threads | ms |\n|---|---|\n", size);
-    for (int t : { 1, 2 })
-    {
-      ours.Mapper->SetNumberOfThreads(t);
-      std::vector<double> a;
-      for (int k = 0; k < std::max(1, frames / 2); ++k)
-        a.push_back(ours.Frame(cam, size, size));
-      std::printf("| %d | %.1f |\n", t, Median(a));
-    }
-    ours.Mapper->SetNumberOfThreads(0);
     std::printf("\n");
   }
   // 6. Memory.
