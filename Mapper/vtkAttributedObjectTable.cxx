@@ -248,25 +248,21 @@ bool vtkAttributedObjectTable::GetVisibility(vtkIdType label) const
 
 void vtkAttributedObjectTable::SetAllManual(bool manual)
 {
-  bool changed = false;
-  for (Entry& e : this->Impl->Entries)
-  {
-    changed |= e.Manual != manual;
-    e.Manual = manual;
-  }
-  if (changed)
-  {
-    this->ClassificationModified();
-  }
+  this->SetAll(&Entry::Manual, manual);
 }
 
 void vtkAttributedObjectTable::SetAllVisible(bool visible)
 {
+  this->SetAll(&Entry::Visible, visible);
+}
+
+void vtkAttributedObjectTable::SetAll(bool Entry::*flag, bool value)
+{
   bool changed = false;
   for (Entry& e : this->Impl->Entries)
   {
-    changed |= e.Visible != visible;
-    e.Visible = visible;
+    changed |= e.*flag != value;
+    e.*flag = value;
   }
   if (changed)
   {

@@ -134,6 +134,7 @@ private:
 #if !defined(__VTK_WRAP__)
   Entry* Find(vtkIdType label, const char* what);
   const Entry* Find(vtkIdType label) const;
+  void SetAll(bool Entry::*flag, bool value);
 #endif
   void ClassificationModified();
 };

@@ -59,6 +59,7 @@
 #include "vtkWindowedSincPolyDataFilter.h"
 
 #include "avolScenes.h"
+#include "avolTiming.h"
 #include "avolVTKTestUtilities.h"
 
 #include <algorithm>
@@ -81,24 +82,10 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
+using avol::timing::Clock;
+using avol::timing::Median;
+using avol::timing::Ms;
 const double NaN = std::numeric_limits<double>::quiet_NaN();
-
-double Ms(Clock::time_point a, Clock::time_point b)
-{
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-double Median(std::vector<double> v)
-{
-  if (v.empty())
-  {
-    return NaN;
-  }
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // ---- Stage times (paper §3.3) ----------------------------------------------------------------
 // The mapper's sampled stage timing (StageTiming, one ray in 16), measured in one extra frame

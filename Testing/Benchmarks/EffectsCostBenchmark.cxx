@@ -32,6 +32,7 @@
 #include "vtkVolume.h"
 
 #include "avolScenes.h"
+#include "avolTiming.h"
 
 #include <algorithm>
 #include <chrono>
@@ -44,7 +45,9 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
+using avol::timing::Clock;
+using avol::timing::Median;
+using avol::timing::Ms;
 
 struct Scene
 {
@@ -67,15 +70,6 @@ struct Row
   std::string Kernel;
   bool Ok = true;
 };
-
-double Median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /// A colour volume: RGB from the position (a smooth rainbow over the grid).
 void AddColorArray(vtkImageData* image)
@@ -223,7 +217,7 @@ void Run(Scene& s, int size, int frames)
       s.Renderer->ResetCameraClippingRange(s.Bounds);
       const Clock::time_point t0 = Clock::now();
       const int ok = s.Mapper->RenderToImage(s.Renderer, s.Volume, size, size, out);
-      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      const double ms = Ms(t0, Clock::now());
       r.Ok &= ok == 1;
       r.Kernel = s.Mapper->GetLastKernelName();
       if (f > 0)

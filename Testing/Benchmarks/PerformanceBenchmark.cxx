@@ -33,6 +33,7 @@
 #include "vtkVolumeProperty.h"
 
 #include "avolScenes.h"
+#include "avolTiming.h"
 
 #include <sys/resource.h>
 
@@ -44,21 +45,9 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double Ms(Clock::time_point a, Clock::time_point b)
-{
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-double Median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using avol::timing::Clock;
+using avol::timing::Median;
+using avol::timing::Ms;
 
 /// Our mapper, headless.
 struct Ours
