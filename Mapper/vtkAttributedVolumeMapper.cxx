@@ -853,45 +853,49 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
 }
 
 /// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
+///
+/// Each batch of tile rows runs as `workers` vtkSMPTools work items that take tiles from a
+/// shared counter, so at most `workers` threads render (VTK 9.1's TBB backend does not keep a
+/// LocalScope's thread limit from one frame to the next) and the load balances itself: a
+/// thread that drew cheap tiles (background) takes more. Tiles write disjoint pixels, so the
+/// image does not depend on which thread renders which tile.
 bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThreads,
-  const avol::Buffers& out, avol::Statistics& stats, vtkRenderWindow* window)
+  const avol::Buffers& out, avol::Statistics& stats, int& threadsUsed, vtkRenderWindow* window)
 {
   const avol::Frame& f = caster.GetFrame();
   constexpr int TileSize = 16;
   const int tx = (f.Width + TileSize - 1) / TileSize, ty = (f.Height + TileSize - 1) / TileSize;
   const int tiles = tx * ty;
+  const int workers = std::max(1,
+    std::min(numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads(), tiles));
   // Progress is reported, and abort checked, between batches of tile rows, on this thread.
   const int batches = std::min(ty, 10);
   vtkSMPThreadLocal<avol::Statistics> local;
   bool aborted = false;
-  auto run = [&]() {
-    for (int b = 0; b < batches && !aborted; ++b)
-    {
-      const int first = (b * ty / batches) * tx, last = ((b + 1) * ty / batches) * tx;
-      vtkSMPTools::For(first, last, [&](vtkIdType begin, vtkIdType end) {
-        avol::Statistics& st = local.Local();
-        for (vtkIdType t = begin; t < end; ++t)
+  for (int b = 0; b < batches && !aborted; ++b)
+  {
+    const int first = (b * ty / batches) * tx, last = ((b + 1) * ty / batches) * tx;
+    std::atomic<int> next(first);
+    vtkSMPTools::For(0, workers, 1, [&](vtkIdType begin, vtkIdType end) {
+      avol::Statistics& st = local.Local();
+      for (vtkIdType w = begin; w < end; ++w)
+      {
+        for (int t = next++; t < last; t = next++)
         {
-          const int x = int(t % tx) * TileSize, y = int(t / tx) * TileSize;
+          const int x = (t % tx) * TileSize, y = (t / tx) * TileSize;
           caster.RenderTile(avol::Tile{ x, y, x + TileSize, y + TileSize }, out, st);
         }
-      });
-      m->UpdateProgress(double(last) / tiles);
-      aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
-    }
-  };
-  if (numberOfThreads > 0)
-  {
-    vtkSMPTools::LocalScope(vtkSMPTools::Config{ numberOfThreads }, run);
-  }
-  else
-  {
-    run();
+      }
+    });
+    m->UpdateProgress(double(last) / tiles);
+    aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
   }
   stats = avol::Statistics();
+  threadsUsed = 0;
   for (const avol::Statistics& st : local)
   {
     stats.Add(st);
+    threadsUsed += st.Rays > 0;
   }
   return !aborted;
 }
@@ -963,7 +967,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
   this->InvokeEvent(vtkCommand::StartEvent);
-  const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats, nullptr);
+  const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats, this->LastNumberOfThreads, nullptr);
   this->InvokeEvent(vtkCommand::EndEvent);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();
@@ -1060,7 +1064,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
   this->InvokeEvent(vtkCommand::StartEvent);
-  const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, ren->GetRenderWindow());
+  const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, this->LastNumberOfThreads, ren->GetRenderWindow());
   this->InvokeEvent(vtkCommand::EndEvent);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();

@@ -268,6 +268,8 @@ public:
   /// Threads to use (0: vtkSMPTools' default). The image is the same for any number.
   vtkSetClampMacro(NumberOfThreads, int, 0, 256);
   vtkGetMacro(NumberOfThreads, int);
+  /// Threads that rendered tiles in the last frame (at most NumberOfThreads when it is set).
+  vtkGetMacro(LastNumberOfThreads, int);
   ///@}
 
   ///@{
@@ -394,6 +396,7 @@ protected:
   vtkTypeBool EmptySpaceSkipping = 1;
   vtkTypeBool UseReferenceKernel = 0;
   int NumberOfThreads = 0;
+  int LastNumberOfThreads = 0;
   double LastRenderTime = 0;
   vtkTypeBool Shadows = 0;
   char* ColorArrayName = nullptr;

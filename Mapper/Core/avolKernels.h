@@ -336,6 +336,7 @@ private:
     Sample a, b;
     Sample* prev = nullptr;
     Sample* cur = &a;
+    const dvec3 inv(1.0 / ray.Dir.x, 1.0 / ray.Dir.y, 1.0 / ray.Dir.z); // for the leaps
     for (std::int64_t j = -1; j <= jEnd + 1; ++j)
     {
       const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
@@ -345,10 +346,11 @@ private:
       {
         const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
           c.Base[2] / MacroCells::Size };
-        if (!this->RC.Cells.Active(cell))
+        const int leap = this->RC.Cells.Leap(cell);
+        if (leap > 0)
         {
           ++st.SkippedCells;
-          const std::int64_t next = this->CellExit(ray, cell, k0);
+          const std::int64_t next = this->LeapExit(ray, inv, cell, leap, k0);
           j = std::max(j, next - 1); // the loop's ++j lands on `next`
           prev = nullptr;
           continue;
@@ -378,34 +380,35 @@ private:
     return false;
   }
 
-  /// First lattice index beyond the macro-cell `cell` along the ray.
-  std::int64_t CellExit(const Ray& ray, const int cell[3], std::int64_t k0) const
+  /// First lattice index beyond the block of macro-cells within `leap` - 1 of `cell` (all
+  /// inactive) along the ray.
+  std::int64_t LeapExit(const Ray& ray, const dvec3& inv, const int cell[3], int leap, std::int64_t k0) const
   {
-    double lo[3], hi[3];
+    // The block's far face on each axis; the first and last cells along an axis extend to
+    // infinity (the last also holds the samples past the last base voxel).
+    const int* dims = this->RC.Cells.CellDims();
+    double t1 = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a)
     {
-      lo[a] = double(cell[a] * MacroCells::Size);
-      hi[a] = lo[a] + MacroCells::Size;
-      // The last cell along an axis also holds the samples past the last base voxel.
-      if (cell[a] == this->RC.Cells.CellDims()[a] - 1)
+      if (ray.Dir[a] > 0 && cell[a] + leap < dims[a])
       {
-        hi[a] = std::numeric_limits<double>::infinity();
+        t1 = std::min(t1, (double((cell[a] + leap) * MacroCells::Size) - ray.Origin[a]) * inv[a]);
       }
-      if (cell[a] == 0)
+      else if (ray.Dir[a] < 0 && cell[a] - leap + 1 > 0)
       {
-        lo[a] = -std::numeric_limits<double>::infinity();
+        t1 = std::min(t1, (double((cell[a] - leap + 1) * MacroCells::Size) - ray.Origin[a]) * inv[a]);
       }
     }
-    double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
-    ClipToBox(ray.Origin, ray.Dir, lo, hi, t0, t1);
-    // t1 is infinite when the ray never leaves the last cells: keep the lattice index in a
-    // range where k + 1 - k0 cannot overflow (UBSan found it).
+    // t1 is infinite when the ray never leaves the block: keep the lattice index in a range
+    // where k + 1 - k0 cannot overflow (UBSan found it).
     const double k = std::floor(t1 / this->Dt);
     constexpr double kLimit = 4.0e18;
     if (!(k < kLimit))
     {
       return std::numeric_limits<std::int64_t>::max() / 2;
     }
+    // The lattice sample exactly on an exit face belongs to the next cell, but its 2x2x2 (and
+    // 4x4x4) neighbourhood lies within the margin of the block's cells: it may be leapt too.
     return std::int64_t(std::max(k, -kLimit)) + 1 - k0;
   }
 

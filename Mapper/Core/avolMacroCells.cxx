@@ -113,7 +113,7 @@ void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numb
   this->Signature.assign(n, 0);
   this->Min.assign(n * numberOfVolumes, 0.f);
   this->Max.assign(n * numberOfVolumes, 0.f);
-  this->ActiveFlags.assign(n, 1);
+  this->Distance.assign(n, 0);
   DispatchLabel(labels.Type, [&](auto tag) { ScanLabels<decltype(tag)>(labels, this->Dims, this->Signature); });
   for (int v = 0; v < numberOfVolumes; ++v)
   {
@@ -160,13 +160,51 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
         }
       }
     }
-    this->ActiveFlags[c] = active;
+    this->Distance[c] = active ? 0 : MaxLeap;
+  }
+  this->ComputeLeaps();
+}
+
+void MacroCells::ComputeLeaps()
+{
+  // The L-infinity distance transform is separable: D = min over active y of
+  // max(|dx|, |dy|, |dz|), so per axis in turn D_a(x) = min over x' on x's line of
+  // max(|x_a - x'_a|, D_{a-1}(x')), starting from 0 (active) and MaxLeap (inactive).
+  const std::size_t stride[3] = { 1, std::size_t(this->Dims[0]), std::size_t(this->Dims[0]) * this->Dims[1] };
+  std::vector<std::uint8_t> line;
+  for (int a = 0; a < 3; ++a)
+  {
+    const int n = this->Dims[a], u = (a + 1) % 3, v = (a + 2) % 3;
+    line.resize(std::size_t(n));
+    for (int j = 0; j < this->Dims[v]; ++j)
+    {
+      for (int i = 0; i < this->Dims[u]; ++i)
+      {
+        std::uint8_t* first = this->Distance.data() + i * stride[u] + j * stride[v];
+        for (int x = 0; x < n; ++x)
+        {
+          line[x] = first[x * stride[a]];
+        }
+        for (int x = 0; x < n; ++x)
+        {
+          int best = line[x];
+          // Candidates at offset r cost at least r: stop once r reaches the best so far.
+          for (int r = 1; r < best; ++r)
+          {
+            const int lo = x - r >= 0 ? std::max<int>(r, line[x - r]) : MaxLeap;
+            const int hi = x + r < n ? std::max<int>(r, line[x + r]) : MaxLeap;
+            best = std::min(best, std::min(lo, hi));
+          }
+          first[x * stride[a]] = std::uint8_t(best);
+        }
+      }
+    }
   }
 }
 
 std::size_t MacroCells::MemorySize() const
 {
-  return this->Signature.size() * sizeof(std::uint64_t) + this->ActiveFlags.size() +
+  return this->Signature.size() * sizeof(std::uint64_t) + this->Distance.size() +
     (this->Min.size() + this->Max.size()) * sizeof(float);
 }
 

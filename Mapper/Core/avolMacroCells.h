@@ -11,6 +11,10 @@
 // range meets the cell's gray range, which bounds every interpolated value because trilinear
 // and B-spline weights are convex). A ray may leap over inactive cells: no visible object can
 // be found in them.
+//
+// To leap far in few steps, every cell also stores its Chebyshev distance (in cells, capped at
+// 255) to the nearest active cell: 0 for an active cell, d > 0 when every cell within d - 1 of
+// it is inactive, so a ray may leave the whole (2d - 1)^3 block of cells in one step.
 #ifndef avolMacroCells_h
 #define avolMacroCells_h
 
@@ -37,20 +41,25 @@ public:
   void Activate(const std::vector<ObjectDesc>& objects);
 
   const int* CellDims() const { return this->Dims; }
-  bool Active(const int cell[3]) const
+  bool Active(const int cell[3]) const { return this->Leap(cell) == 0; }
+  /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).
+  int Leap(const int cell[3]) const
   {
-    return this->ActiveFlags[(cell[2] * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]] != 0;
+    return this->Distance[(std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]];
   }
+  static constexpr int MaxLeap = 255;
   bool Empty() const { return this->Signature.empty(); }
   std::size_t NumberOfCells() const { return this->Signature.size(); }
   std::size_t MemorySize() const;
 
 private:
+  void ComputeLeaps();
+
   int Dims[3] = { 0, 0, 0 };
   int NumberOfVolumes = 0;
   std::vector<std::uint64_t> Signature;
   std::vector<float> Min, Max; // [volume][cell]
-  std::vector<unsigned char> ActiveFlags;
+  std::vector<std::uint8_t> Distance; // Leap() of every cell
 };
 
 } // namespace avol

@@ -180,14 +180,14 @@ int main(int argc, char* argv[])
   ours.Frame(cam, size, size); // builds the acceleration structures
   // 4. Threads, measured first, before any OpenGL window (and its driver threads) exists.
   {
-    std::printf("## Threads (head, %d^2)\n\n| threads | ms |\n|---|---|\n", size);
+    std::printf("## Threads (head, %d^2)\n\n| threads asked | threads that rendered | ms |\n|---|---|---|\n", size);
     for (int t : { 1, 2 })
     {
       ours.Mapper->SetNumberOfThreads(t);
       std::vector<double> a;
       for (int k = 0; k < std::max(1, frames / 2); ++k)
         a.push_back(ours.Frame(cam, size, size));
-      std::printf("| %d | %.1f |\n", t, Median(a));
+      std::printf("| %d | %d | %.1f |\n", t, ours.Mapper->GetLastNumberOfThreads(), Median(a));
     }
     ours.Mapper->SetNumberOfThreads(0);
     std::printf("\n");

@@ -1272,6 +1272,65 @@ TEST(Camera, NearPlaneWithinOneSampleBeforeTheVolume)
   }
 }
 
+TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
+{
+  // Eight one-voxel objects scattered in a 97^3 volume (24 macro-cells per axis): rays leap
+  // over blocks of up to ~20 cells at once. Rays along the axes with the origin on the grid and
+  // dt = 0.5 put lattice samples exactly on macro-cell faces (a face sample belongs to the
+  // next cell; the leap may pass it only because the block's margins cover its neighbourhood);
+  // oblique and perspective rays too. Every image equals the one without skipping, bit for
+  // bit, and the leaps are few (an overstated distance or none at all fails here).
+  Data d(97, 97, 97);
+  const int dots[8][3] = { { 8, 8, 8 }, { 88, 12, 40 }, { 48, 48, 48 }, { 20, 80, 70 }, { 72, 72, 9 },
+    { 4, 60, 92 }, { 64, 24, 80 }, { 92, 92, 92 } };
+  d.FillIndex([&](int i, int j, int k) {
+    for (const auto& q : dots)
+      if (i == q[0] && j == q[1] && k == q[2])
+        return 200.0;
+    return 0.0;
+  },
+    [&](int i, int j, int k) -> std::int64_t {
+      for (int n = 0; n < 8; ++n)
+        if (std::abs(i - dots[n][0]) <= 1 && std::abs(j - dots[n][1]) <= 1 && std::abs(k - dots[n][2]) <= 1)
+          return 1 + n % 3;
+      return 0;
+    });
+  for (int view = 0; view < 5; ++view)
+  {
+    SCOPED_TRACE("view " + std::to_string(view));
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9), Threshold(2, 100, 1e9), Threshold(3, 50, 1e9) };
+    f.Settings.SampleDistance = 0.5;
+    const dvec3 centre(48, 48, 48);
+    if (view < 3)
+    {
+      dvec3 dir(0.0);
+      dir[view] = view == 1 ? -1.0 : 1.0;
+      // 97 x 97 pixels of 1 voxel: each ray runs along a grid line of voxels.
+      Parallel(f, centre - 60.0 * dir, centre, 48.5, 48.5, 97, 97, 0.0, 120.0);
+    }
+    else if (view == 3)
+    {
+      Parallel(f, centre + dvec3(-70, -50, -40), centre, 60, 60, 120, 120);
+    }
+    else
+    {
+      Perspective(f, centre + dvec3(60, -80, 70), centre, 40, 1.0, 400.0, 120, 120);
+    }
+    RayCaster rc;
+    const Image skipped = PrepareAndCast(rc, f);
+    CheckImage(rc, skipped);
+    f.Settings.EmptySpaceSkipping = false;
+    const Image full = PrepareAndCast(rc, f);
+    CheckImage(rc, full);
+    ExpectBitIdentical(skipped, full, "skipping changes nothing");
+    EXPECT_GT(full.Stats.Hits, 0u);
+    // Without the distance field a ray would stop in each of the ~24+ cells it crosses.
+    EXPECT_LT(double(skipped.Stats.SkippedCells) / double(skipped.Stats.Rays), 8.0);
+    EXPECT_LT(skipped.Stats.Samples * 10, full.Stats.Samples);
+  }
+}
+
 // =============================================================================================
 // Bounds of every loop.
 

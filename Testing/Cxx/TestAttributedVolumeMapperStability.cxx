@@ -577,6 +577,9 @@ int TestAttributedVolumeMapperStability(int, char*[])
       r.Mapper->SetNumberOfThreads(threads);
       const Result res = RenderAndCheck(r, "threads " + std::to_string(threads), 96, &v);
       EXPECT(res.Rendered && res.Hits > 500, "threads %d: renders (%d hits)", threads, res.Hits);
+      // The limit holds (a VTK 9.1 TBB LocalScope alone lost it after one frame).
+      EXPECT(r.Mapper->GetLastNumberOfThreads() >= 1 && r.Mapper->GetLastNumberOfThreads() <= threads,
+        "threads %d: %d threads rendered", threads, r.Mapper->GetLastNumberOfThreads());
       std::string bytes;
       for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
       {
