@@ -343,6 +343,8 @@ public:
   vtkTypeUInt64 GetLastNumberOfRefinementSteps() const;
   vtkTypeUInt64 GetLastNumberOfHits() const;
   vtkTypeUInt64 GetLastNumberOfSkippedCells() const;
+  /// Samples in interpolation cells where no object can classify (class 0 without interpolation).
+  vtkTypeUInt64 GetLastNumberOfEmptySamples() const;
   vtkTypeUInt64 GetLastNumberOfUnbracketedRoots() const;
   vtkTypeUInt64 GetLastNumberOfZeroGradients() const;
   vtkTypeUInt64 GetLastNumberOfShadowRays() const;

@@ -252,7 +252,8 @@ struct Statistics
   std::uint64_t AttributeInterpolations = 0;
   std::uint64_t RefinementSteps = 0;
   std::uint64_t Hits = 0;
-  std::uint64_t SkippedCells = 0;
+  std::uint64_t SkippedCells = 0;  // leaps over blocks of inactive macro-cells
+  std::uint64_t EmptySamples = 0;  // samples in cells where no object can classify (not interpolated)
   std::uint64_t UnbracketedRoots = 0; // refinement fell back to the sample (no sign change)
   std::uint64_t ZeroGradients = 0;    // fallback normals
   std::uint64_t ShadowRays = 0;

@@ -64,6 +64,8 @@ public:
     this->Dims = f.Labels.Dims;
     this->Dt = f.Settings.SampleDistance;
     this->Skipping = f.Settings.EmptySpaceSkipping && !rc.Cells.Empty();
+    // The cell bits bound trilinear interpolation only (the B-spline reads 4x4x4 voxels).
+    this->Fine = this->Skipping && !this->Ft.BSpline;
     this->Voxel = rc.VoxelSize;
     this->AttributeLevel = float(f.Settings.AttributeThreshold);
     for (int a = 0; a < 3; ++a)
@@ -96,6 +98,7 @@ private:
     std::uint16_t Nb[8]; // object index of each corner's label
     bool AnyObject;      // some corner carries a label of the table
     std::uint16_t Class = 0;
+    bool Located = true;   // Nb and AnyObject are set (else only P and C: class 0, known)
     unsigned GrayMask = 0; // which Value[v] are computed
     float Value[Frame::MaxVolumes];
   };
@@ -113,16 +116,30 @@ private:
   int CellHi[3] = { 0, 0, 0 }; // largest base voxel of an interpolation cell
   float AttributeLevel = 0.5f; // RenderSettings::AttributeThreshold
   bool Skipping = true;
+  bool Fine = true; // samples in cells where nothing can classify are not interpolated
 
   int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
 
   void Locate(Sample& s, const dvec3& p) const { this->Locate(s, p, LocateCell(p, this->Dims)); }
 
-  void Locate(Sample& s, const dvec3& p, const Cell& cell) const
+  /// `uniform`: the label of every voxel around the cell (a uniform macro-cell's, as a label
+  /// lookup index), which spares the eight label loads, or MacroCells::Mixed.
+  void Locate(Sample& s, const dvec3& p, const Cell& cell, std::uint32_t uniform = MacroCells::Mixed) const
   {
     s.P = p;
     s.C = cell;
     s.GrayMask = 0;
+    s.Located = true;
+    if (uniform != MacroCells::Mixed)
+    {
+      const std::uint16_t o = this->RC.Lut[uniform];
+      for (int c = 0; c < 8; ++c)
+      {
+        s.Nb[c] = o;
+      }
+      s.AnyObject = o != 0;
+      return;
+    }
     const L* l = this->Labels + this->LabelSteps.Offset(s.C.Base);
     const index_t x = this->LabelSteps.Step[0], y = this->LabelSteps.Step[1], z = this->LabelSteps.Step[2];
     const index_t off[8] = { 0, x, y, x + y, z, x + z, y + z, x + y + z };
@@ -342,6 +359,7 @@ private:
       const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
       const dvec3 p = ray.Origin + t * ray.Dir;
       const Cell c = LocateCellInside(p, this->CellHi);
+      std::uint32_t uniform = MacroCells::Mixed; // the macro-cell's one label, if it has one
       if (this->Skipping && j >= 0)
       {
         const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
@@ -359,12 +377,31 @@ private:
         {
           prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
         }
+        if (this->Fine && !this->Classifiable(cell, c))
+        {
+          // No object can classify in this interpolation cell: the sample is class 0, exactly;
+          // it is located only if the next sample needs it (rule 1, the surface between them).
+          cur->P = p;
+          cur->C = c;
+          cur->GrayMask = 0;
+          cur->Located = false;
+          cur->Class = 0;
+          ++st.EmptySamples;
+          prev = cur;
+          cur = cur == &a ? &b : &a;
+          continue;
+        }
+        if (!prev->Located)
+        {
+          this->Locate(*prev, prev->P, prev->C);
+        }
+        uniform = this->RC.Cells.UniformLabel(cell);
       }
       ++st.Samples;
       std::uint16_t o;
       {
         StageScope<Clock> scope(clock, StageAttributes);
-        this->Locate(*cur, p, c);
+        this->Locate(*cur, p, c, uniform);
         o = cur->Class = this->Classify(*cur, prev, clock, st);
       }
       if (o && this->Objects[o].Drawn && (!prev || prev->Class != o))
@@ -378,6 +415,83 @@ private:
       cur = cur == &a ? &b : &a;
     }
     return false;
+  }
+
+  /// Whether an object of the table (drawn or hidden) may classify in interpolation cell c of
+  /// macro-cell `cell` (see MacroCells::CellBits).
+  bool Classifiable(const int cell[3], const Cell& c) const
+  {
+    const std::uint64_t bits =
+      this->RC.Cells.CellBits(this->RC.Cells.Index(cell), [&] { return this->CellBits(cell); });
+    constexpr int S = MacroCells::Size;
+    static_assert(S * S * S == 64, "one 64-bit word per macro-cell");
+    return (bits >> (c.Base[0] % S + S * (c.Base[1] % S) + S * S * (c.Base[2] % S))) & 1u;
+  }
+
+  /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
+  /// label is at one of the 8 corners can classify (its range misses the corners' gray range;
+  /// the range is widened by the float slack of MacroCells::Activate). Manual and colour
+  /// objects may classify wherever their label is.
+  std::uint64_t CellBits(const int cell[3]) const
+  {
+    constexpr int S = MacroCells::Size;
+    std::uint64_t bits = ~std::uint64_t(0);
+    const index_t lx = this->LabelSteps.Step[0], ly = this->LabelSteps.Step[1], lz = this->LabelSteps.Step[2];
+    const index_t loff[8] = { 0, lx, ly, lx + ly, lz, lx + lz, ly + lz, lx + ly + lz };
+    for (int z = 0; z < S; ++z)
+    {
+      for (int y = 0; y < S; ++y)
+      {
+        for (int x = 0; x < S; ++x)
+        {
+          const int base[3] = { cell[0] * S + x, cell[1] * S + y, cell[2] * S + z };
+          if (base[0] > this->CellHi[0] || base[1] > this->CellHi[1] || base[2] > this->CellHi[2])
+          {
+            continue; // beyond the grid: no sample's cell
+          }
+          const L* l = this->Labels + this->LabelSteps.Offset(base);
+          float range[Frame::MaxVolumes][2];
+          unsigned have = 0; // volumes whose corner range is computed
+          bool any = false;
+          for (int k = 0; k < 8 && !any; ++k)
+          {
+            const std::uint16_t o = ObjectOf(this->RC, l[loff[k]]);
+            if (o == 0)
+            {
+              continue;
+            }
+            const RayCaster::Object& obj = this->Objects[o];
+            if (obj.Manual || obj.ColorClass)
+            {
+              any = true;
+              break;
+            }
+            const int v = obj.Volume;
+            if (!(have & (1u << v)))
+            {
+              float corner[8];
+              Gather8(this->Gray[v], this->GraySteps[v], this->GraySteps[v].Offset(base), corner);
+              float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+              for (float g : corner)
+              {
+                lo = g < lo ? g : lo; // NaN ignored, as in the macro-cells' ranges
+                hi = g > hi ? g : hi;
+              }
+              const float slack = 1e-5f * std::max(std::fabs(lo), std::fabs(hi));
+              range[v][0] = lo - slack;
+              range[v][1] = hi + slack;
+              have |= 1u << v;
+            }
+            any = !(range[v][1] < obj.Lower || range[v][0] > obj.Upper);
+          }
+          if (!any)
+          {
+            bits &= ~(std::uint64_t(1) << (x + S * y + S * S * z));
+          }
+        }
+      }
+    }
+    return bits;
   }
 
   /// First lattice index beyond the block of macro-cells within `leap` - 1 of `cell` (all
@@ -421,6 +535,20 @@ private:
     StageScope<Clock> scope(clock, StageAttributes);
     Sample* older = nullptr;
     Sample* p1 = &a;
+    cur = &b;
+    const dvec3 q = ray.Origin + this->SampleT(j - 1, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
+    const Cell qc = LocateCellInside(q, this->CellHi);
+    const int qcell[3] = { qc.Base[0] / MacroCells::Size, qc.Base[1] / MacroCells::Size, qc.Base[2] / MacroCells::Size };
+    if (this->Fine && !this->Classifiable(qcell, qc))
+    {
+      // Sample j-1 is class 0 whatever j-2 was: no need to re-create j-2.
+      p1->P = q;
+      p1->C = qc;
+      p1->GrayMask = 0;
+      p1->Located = false;
+      p1->Class = 0;
+      return p1;
+    }
     if (j - 2 >= -1)
     {
       this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir);

@@ -19,7 +19,8 @@ void VoxelSpan(int c, int dim, int& lo, int& hi)
 }
 
 template <class L>
-void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_t>& sig)
+void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_t>& sig,
+  std::vector<std::uint32_t>& uniform)
 {
   const L* data = static_cast<const L*>(v.Data);
   for (int cz = 0; cz < cdims[2]; ++cz)
@@ -37,6 +38,7 @@ void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_
         std::uint64_t bits = 0;
         // Runs of equal labels are the rule: hash only when the label changes.
         std::int64_t last = std::numeric_limits<std::int64_t>::min();
+        int changes = 0;
         for (int z = z0; z <= z1; ++z)
         {
           for (int y = y0; y <= y1; ++y)
@@ -49,11 +51,14 @@ void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_
               {
                 bits |= std::uint64_t(1) << LabelBit(l);
                 last = l;
+                ++changes;
               }
             }
           }
         }
-        sig[(std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx] = bits;
+        const std::size_t c = (std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx;
+        sig[c] = bits;
+        uniform[c] = changes == 1 ? std::uint32_t(last - v.Range[0]) : MacroCells::Mixed;
       }
     }
   }
@@ -111,10 +116,14 @@ void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numb
   const std::size_t n = std::size_t(this->Dims[0]) * this->Dims[1] * this->Dims[2];
   this->NumberOfVolumes = numberOfVolumes;
   this->Signature.assign(n, 0);
+  this->Uniform.assign(n, Mixed);
   this->Min.assign(n * numberOfVolumes, 0.f);
   this->Max.assign(n * numberOfVolumes, 0.f);
   this->Distance.assign(n, 0);
-  DispatchLabel(labels.Type, [&](auto tag) { ScanLabels<decltype(tag)>(labels, this->Dims, this->Signature); });
+  this->Words.reset(new std::atomic<std::uint64_t>[n]);
+  this->Ready.reset(new std::atomic<std::uint8_t>[n]);
+  this->ResetCellBits();
+  DispatchLabel(labels.Type, [&](auto tag) { ScanLabels<decltype(tag)>(labels, this->Dims, this->Signature, this->Uniform); });
   for (int v = 0; v < numberOfVolumes; ++v)
   {
     DispatchScalar(gray[v].Type, [&](auto tag) {
@@ -163,6 +172,15 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
     this->Distance[c] = active ? 0 : MaxLeap;
   }
   this->ComputeLeaps();
+  this->ResetCellBits();
+}
+
+void MacroCells::ResetCellBits()
+{
+  for (std::size_t c = 0; c < this->Signature.size(); ++c)
+  {
+    this->Ready[c].store(0, std::memory_order_relaxed);
+  }
 }
 
 void MacroCells::ComputeLeaps()
@@ -205,6 +223,7 @@ void MacroCells::ComputeLeaps()
 std::size_t MacroCells::MemorySize() const
 {
   return this->Signature.size() * sizeof(std::uint64_t) + this->Distance.size() +
+    this->Uniform.size() * sizeof(std::uint32_t) + this->Signature.size() * (sizeof(std::uint64_t) + 1) +
     (this->Min.size() + this->Max.size()) * sizeof(float);
 }
 

@@ -4,7 +4,15 @@
 // the voxels any sample inside it can touch (the cell's voxels plus a margin of one voxel below
 // and two above, enough for the 2x2x2 and the 4x4x4 B-spline neighbourhoods):
 //  - which labels occur (a 64-bit signature: bit = hash(label) mod 64), and
-//  - the range [min, max] of each classification volume (NaN ignored).
+//  - the range [min, max] of each classification volume (NaN ignored),
+//  - the cell's label if it is the only one there (the march then needs no label loads).
+//
+// Finer, for the interpolation cells inside active macro-cells, one bit per cell: can any object
+// of the table (drawn or hidden) classify somewhere in it, i.e. does the gray range of the 8
+// corners meet the range of an object whose label is at a corner (manual and colour objects:
+// is its label at a corner)? A 0 means every sample of that cell classifies as nothing, exactly
+// (trilinear weights are convex), so the march need not interpolate there. The bits depend on
+// the table and are computed lazily, per macro-cell, by the kernel that first needs them.
 // These depend only on the data and are rebuilt when it changes. Which cells are *active*
 // depends on the object table: a cell is active when one of its labels belongs to a visible
 // object that can be classified there (manual objects always; threshold objects when their
@@ -20,6 +28,8 @@
 
 #include "avolFrame.h"
 
+#include <atomic>
+#include <memory>
 #include <vector>
 
 namespace avol
@@ -48,18 +58,51 @@ public:
     return this->Distance[(std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]];
   }
   static constexpr int MaxLeap = 255;
+  /// The one label of every voxel a sample of the cell can touch, as an offset from the label
+  /// range's minimum (the label lookup's index), or Mixed.
+  static constexpr std::uint32_t Mixed = 0xffffffffu;
+  std::uint32_t UniformLabel(const int cell[3]) const
+  {
+    return this->Uniform[(std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]];
+  }
+  /// Index of a cell in the per-cell arrays.
+  std::size_t Index(const int cell[3]) const
+  {
+    return (std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0];
+  }
+  /// The classifiable bits of the Size^3 interpolation cells of macro-cell `index` (bit
+  /// x + 4y + 16z of the base voxel's offset in the cell), computed by `compute()` on first
+  /// use after each Activate. Safe from any number of threads: a cell two threads reach at
+  /// once is computed twice, to the same bits.
+  template <class Compute>
+  std::uint64_t CellBits(std::size_t index, Compute&& compute) const
+  {
+    if (this->Ready[index].load(std::memory_order_acquire))
+    {
+      return this->Words[index].load(std::memory_order_relaxed);
+    }
+    const std::uint64_t bits = compute();
+    this->Words[index].store(bits, std::memory_order_relaxed);
+    this->Ready[index].store(1, std::memory_order_release);
+    return bits;
+  }
   bool Empty() const { return this->Signature.empty(); }
   std::size_t NumberOfCells() const { return this->Signature.size(); }
   std::size_t MemorySize() const;
 
 private:
   void ComputeLeaps();
+  void ResetCellBits();
 
   int Dims[3] = { 0, 0, 0 };
   int NumberOfVolumes = 0;
   std::vector<std::uint64_t> Signature;
+  std::vector<std::uint32_t> Uniform; // UniformLabel() of every cell
   std::vector<float> Min, Max; // [volume][cell]
   std::vector<std::uint8_t> Distance; // Leap() of every cell
+  // CellBits() of every cell, filled on demand during the frames.
+  std::unique_ptr<std::atomic<std::uint64_t>[]> Words;
+  std::unique_ptr<std::atomic<std::uint8_t>[]> Ready;
 };
 
 } // namespace avol

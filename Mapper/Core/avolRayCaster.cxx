@@ -23,6 +23,7 @@ void Statistics::Add(const Statistics& o)
   this->RefinementSteps += o.RefinementSteps;
   this->Hits += o.Hits;
   this->SkippedCells += o.SkippedCells;
+  this->EmptySamples += o.EmptySamples;
   this->UnbracketedRoots += o.UnbracketedRoots;
   this->ZeroGradients += o.ZeroGradients;
   this->ShadowRays += o.ShadowRays;

@@ -1331,6 +1331,98 @@ TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
   }
 }
 
+TEST(Randomized, SkippingNeverChangesAnImage)
+{
+  // Scenes with several labelled blobs whose gray values overlap, touch and leave gaps between
+  // the objects' ranges, hidden, transparent and manual objects, a threshold object on label 0
+  // (like the head's skin), random cameras and settings: the image with empty-space skipping
+  // (leaps over inactive macro-cells, uniform-label cells, cells where nothing can classify)
+  // equals the image without it, bit for bit. Transparency makes rays cross many boundaries,
+  // where the previous sample's class (rule 2) and values (rule 1) matter.
+  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
+  const int iterations = it ? std::max(1, std::atoi(it)) : 60;
+  std::mt19937_64 rng(4711);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  std::uint64_t leaps = 0, empty = 0, hits = 0;
+  for (int iter = 0; iter < iterations; ++iter)
+  {
+    const int n[3] = { 20 + pick(28), 20 + pick(28), 20 + pick(28) };
+    const ScalarType types[] = { ScalarType::Float32, ScalarType::UInt16, ScalarType::Int16 };
+    Data d(n[0], n[1], n[2], types[pick(3)]);
+    struct Blob
+    {
+      dvec3 C;
+      double R, Amp;
+      int Label;
+    };
+    std::vector<Blob> blobs;
+    for (int b = 0, nb = 3 + pick(6); b < nb; ++b)
+      blobs.push_back(Blob{ dvec3(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]), 1.5 + 6 * u(rng),
+        200 + 800 * u(rng), 1 + pick(5) });
+    d.FillIndex(
+      [&](int i, int j, int k) {
+        double g = 0;
+        for (const Blob& b : blobs)
+          { const dvec3 q = dvec3(i, j, k) - b.C; g += b.Amp * std::exp(-glm::dot(q, q) / (b.R * b.R)); }
+        return std::min(g, 1000.0);
+      },
+      [&](int i, int j, int k) -> std::int64_t {
+        for (const Blob& b : blobs)
+          if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
+            return b.Label;
+        return 0;
+      });
+    Frame f = d.MakeFrame();
+    double lower = 50 + 300 * u(rng);
+    for (int label = 0; label <= 5; ++label)
+    {
+      if (label == 0 && u(rng) < 0.5)
+        continue; // label 0 is unclassified in half the scenes
+      // Ranges that touch (the next starts where this one ends), overlap or leave a gap.
+      const double width = 50 + 400 * u(rng);
+      ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, lower, u(rng) < 0.2 ? 1e9 : lower + width);
+      const int relation = pick(3);
+      lower = relation == 0 ? lower + width : (relation == 1 ? lower + 0.5 * width : lower + width + 60);
+      lower = std::fmod(lower, 700.0);
+      o.Visible = u(rng) < 0.8;
+      o.Opacity = u(rng) < 0.5 ? 1.f : float(0.3 + 0.5 * u(rng));
+      f.Objects.push_back(o);
+    }
+    f.Settings.SampleDistance = 0.3 + 0.8 * u(rng);
+    f.Settings.Locator = pick(2) ? SurfaceLocator::Bisection : SurfaceLocator::Linear;
+    f.Settings.Kernel = pick(4) ? Reconstruction::Trilinear : Reconstruction::CubicBSpline;
+    const dvec3 centre(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
+    dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    if (pick(4) == 0)
+    {
+      dir = dvec3(0.0);
+      dir[pick(3)] = pick(2) ? 1.0 : -1.0; // along an axis: samples on cell faces
+    }
+    const double radius = 0.5 * glm::length(dvec3(n[0], n[1], n[2]));
+    if (pick(2))
+      Parallel(f, centre - 2.0 * radius * dir, centre, 0.7 * radius, 0.7 * radius, 64, 64);
+    else
+      Perspective(f, centre - (pick(3) ? 2.0 * radius : 0.2 * radius) * dir, centre, 40, 0.5, 6 * radius, 64, 64);
+    SCOPED_TRACE("scene " + std::to_string(iter));
+    RayCaster rc;
+    const Image skipped = PrepareAndCast(rc, f);
+    if (f.Objects[0].Label != 0)
+      CheckImage(rc, skipped); // (it takes label 0 in the output for "no hit")
+    f.Settings.EmptySpaceSkipping = false;
+    const Image full = PrepareAndCast(rc, f);
+    ExpectBitIdentical(skipped, full, "skipping changes nothing");
+    leaps += skipped.Stats.SkippedCells;
+    empty += skipped.Stats.EmptySamples;
+    hits += full.Stats.Hits;
+  }
+  std::printf("%llu leaps, %llu empty samples, %llu hits\n", (unsigned long long)leaps,
+    (unsigned long long)empty, (unsigned long long)hits);
+  EXPECT_GT(leaps, 1000u);
+  EXPECT_GT(empty, 10000u);
+  EXPECT_GT(hits, 20000u);
+}
+
 // =============================================================================================
 // Bounds of every loop.
 
