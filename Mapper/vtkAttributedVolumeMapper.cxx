@@ -41,6 +41,7 @@
 
 vtkStandardNewMacro(vtkAttributedVolumeMapper);
 vtkCxxSetObjectMacro(vtkAttributedVolumeMapper, ObjectTable, vtkAttributedObjectTable);
+vtkCxxSetObjectMacro(vtkAttributedVolumeMapper, OracleImage, vtkImageData);
 
 namespace
 {
@@ -243,6 +244,7 @@ vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
 vtkAttributedVolumeMapper::~vtkAttributedVolumeMapper()
 {
   this->SetObjectTable(nullptr);
+  this->SetOracleImage(nullptr);
   this->SetLabelArrayName(nullptr);
   this->SetGrayArrayName(nullptr);
   this->SetColorArrayName(nullptr);
@@ -944,6 +946,24 @@ int vtkAttributedVolumeMapper::RenderToImage(
   const std::string err =
     FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame, dataChanged);
   std::string prep = err.empty() ? std::string() : err;
+  if (prep.empty() && this->OracleImage)
+  {
+    vtkImageData* o = this->OracleImage;
+    int dims[3];
+    o->GetDimensions(dims);
+    vtkDoubleArray* p = vtkDoubleArray::SafeDownCast(o->GetPointData()->GetArray("Position"));
+    vtkFloatArray* d = vtkFloatArray::SafeDownCast(o->GetPointData()->GetArray("Depth"));
+    if (o == output || dims[0] != width || dims[1] != height || !p || !d || p->GetNumberOfComponents() != 3 ||
+      p->GetNumberOfTuples() != vtkIdType(width) * height || d->GetNumberOfTuples() != vtkIdType(width) * height)
+    {
+      prep = "the oracle image must be another image RenderToImage made at the same size";
+    }
+    else
+    {
+      frame.OraclePosition = p->GetPointer(0);
+      frame.OracleDepth = d->GetPointer(0);
+    }
+  }
   if (prep.empty())
   {
     if (dataChanged)
@@ -1168,6 +1188,22 @@ vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfSkippedCells() const
 {
   return this->Impl->Stats.SkippedCells;
 }
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetExtraMemorySize() const
+{
+  const Internals& impl = *this->Impl;
+  vtkTypeUInt64 bytes = impl.Caster.GetCacheMemorySize();
+  for (const ArrayView& v : impl.Gray)
+  {
+    bytes += v.Converted ? vtkTypeUInt64(v.Converted->GetActualMemorySize()) * 1024 : 0;
+  }
+  bytes += impl.Labels.Converted ? vtkTypeUInt64(impl.Labels.Converted->GetActualMemorySize()) * 1024 : 0;
+  bytes += impl.Labels.Ranks.size() * sizeof(std::int64_t);
+  bytes += impl.Color.size() + (impl.Depth.size() + impl.DepthLimit.size() + impl.WindowDepth.size()) * sizeof(float);
+  bytes += impl.Position.size() * sizeof(double) + impl.Normal.size() * sizeof(float) +
+    impl.Label.size() * sizeof(std::int32_t);
+  return bytes;
+}
+
 vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfEmptySamples() const
 {
   return this->Impl->Stats.EmptySamples;
@@ -1244,6 +1280,7 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   static const char* interp[] = { "Trilinear", "CubicBSpline" };
   static const char* loc[] = { "None", "Linear", "Bisection", "Illinois" };
   os << indent << "ObjectTable: " << this->ObjectTable << "\n";
+  os << indent << "OracleImage: " << this->OracleImage << "\n";
   os << indent << "GrayArrayName: " << (this->GrayArrayName ? this->GrayArrayName : "(active scalars)") << "\n";
   for (int v = 1; v < avol::Frame::MaxVolumes; ++v)
   {

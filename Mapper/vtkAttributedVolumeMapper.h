@@ -332,6 +332,17 @@ public:
    */
   int RenderToImage(vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output);
 
+  /**
+   * Benchmark aid, the *oracle* of empty-space skipping: an image RenderToImage made earlier
+   * of the same view and size. RenderToImage then starts every ray where it enters the
+   * macro-cell of the surface that image shows at its pixel, and casts no ray where it shows
+   * none. The time of such a frame bounds what better skipping could still win; its image is
+   * the same as without the oracle for the same view (and meaningless for another). Null (the
+   * default) turns it off; Render ignores it.
+   */
+  void SetOracleImage(vtkImageData* image);
+  vtkGetObjectMacro(OracleImage, vtkImageData);
+
   ///@{
   /// Statistics of the last frame.
   vtkTypeUInt64 GetLastNumberOfRays() const;
@@ -355,6 +366,10 @@ public:
   vtkGetMacro(LastRenderTime, double);
   /// The kernel the last frame ran (e.g. "Reclassify<Trilinear>").
   const char* GetLastKernelName() const;
+  /// Bytes the mapper holds beyond its inputs: acceleration structures (macro-cells with their
+  /// distances, label signatures, ranges and cell bits; the label lookup), converted copies of
+  /// input arrays (none for the types it reads in place), the buffers of the last Render.
+  vtkTypeUInt64 GetExtraMemorySize() const;
   /// Rebuilds of the data-dependent (macro-cells) and table-dependent (lookup) structures.
   int GetNumberOfDataBuilds() const;
   int GetNumberOfTableBuilds() const;
@@ -398,6 +413,7 @@ protected:
   vtkTypeBool EmptySpaceSkipping = 1;
   vtkTypeBool UseReferenceKernel = 0;
   int NumberOfThreads = 0;
+  vtkImageData* OracleImage = nullptr;
   int LastNumberOfThreads = 0;
   double LastRenderTime = 0;
   vtkTypeBool Shadows = 0;

@@ -216,6 +216,12 @@ struct Frame
   int Width = 0, Height = 0;
   /// Optional window depth per pixel (Width*Height, bottom row first): rays end there.
   const float* DepthLimit = nullptr;
+  /// Benchmark aid (the oracle of empty-space skipping): per pixel, the world position and the
+  /// window depth (1: none) of the first surface a previous frame of the same view found. Each
+  /// ray then starts at the macro-cell of that point (rays that found none are not cast), which
+  /// bounds what better skipping could still win; the image is the same for the same view.
+  const double* OraclePosition = nullptr;
+  const float* OracleDepth = nullptr;
   std::vector<ClipPlane> ClippingPlanes;
   /// VTK cropping: planes xmin, xmax, ymin, ymax, zmin, zmax in data (physical) coordinates
   /// and the bit mask of the 27 visible regions (bit = x + 3y + 9z, 0 = below the min plane).

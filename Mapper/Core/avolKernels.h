@@ -327,9 +327,10 @@ private:
       ++st.Hits;
       return this->Surface(ray, seg, prev, cur, px, clock, st);
     };
+    const double start = this->OracleStart(ray, std::size_t(j) * this->RC.F.Width + i);
     for (int s = 0; s < ray.NumberOfSegments; ++s)
     {
-      if (this->MarchSegment(ray, ray.Segments[s], surface, clock, st))
+      if (this->MarchSegment(ray, ray.Segments[s], surface, clock, st, start))
       {
         break;
       }
@@ -338,13 +339,44 @@ private:
     clock.Flush(st);
   }
 
+  /// The oracle's start of a ray (Frame::OraclePosition): where it enters the macro-cell of
+  /// its known first hit; +inf for a ray that found none; -inf without an oracle.
+  double OracleStart(const Ray& ray, std::size_t pixel) const
+  {
+    const Frame& f = this->RC.F;
+    if (!f.OraclePosition || !this->Skipping)
+    {
+      return -std::numeric_limits<double>::infinity();
+    }
+    if (!(f.OracleDepth[pixel] < 1.f))
+    {
+      return std::numeric_limits<double>::infinity();
+    }
+    const dvec3 hit(f.OraclePosition[3 * pixel], f.OraclePosition[3 * pixel + 1], f.OraclePosition[3 * pixel + 2]);
+    const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir);
+    const Cell c = LocateCellInside(ray.Origin + t * ray.Dir, this->CellHi);
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = double(c.Base[a] / MacroCells::Size * MacroCells::Size);
+      hi[a] = lo[a] + MacroCells::Size;
+    }
+    double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
+    return ClipToBox(ray.Origin, ray.Dir, lo, hi, t0, t1) ? std::min(t0, t) : t;
+  }
+
   /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
   /// starts (prev: the sample before, null at the segment's start) and returns true to stop.
-  /// Returns true if the visitor stopped the ray.
+  /// Returns true if the visitor stopped the ray. `start` (the oracle): the march begins at
+  /// the first lattice sample at or after it, as after a leap.
   template <class Visitor, class Clock>
   bool MarchSegment(const Ray& ray, const Segment& seg, Visitor& onSurface, Clock& clock,
-    Statistics& st) const
+    Statistics& st, double start = -std::numeric_limits<double>::infinity()) const
   {
+    if (start > seg.T1)
+    {
+      return false;
+    }
     // Samples: j = -1 at the segment's start T0, then j >= 0 on the lattice t = (k0 + j) * Dt,
     // which is fixed along the ray whatever is skipped, so skipping changes no sample.
     const std::int64_t k0 = std::int64_t(std::ceil(seg.T0 / this->Dt));
@@ -354,7 +386,12 @@ private:
     Sample* prev = nullptr;
     Sample* cur = &a;
     const dvec3 inv(1.0 / ray.Dir.x, 1.0 / ray.Dir.y, 1.0 / ray.Dir.z); // for the leaps
-    for (std::int64_t j = -1; j <= jEnd + 1; ++j)
+    std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
+    if (start > seg.T0)
+    {
+      j = std::min(std::int64_t(std::ceil(start / this->Dt)) - k0, jEnd + 1) - 1;
+    }
+    for (++j; j <= jEnd + 1; ++j)
     {
       const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
       const dvec3 p = ray.Origin + t * ray.Dir;

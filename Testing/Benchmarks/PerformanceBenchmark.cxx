@@ -194,24 +194,41 @@ int main(int argc, char* argv[])
   }
   FixedPoint peer(head.Image, head.IndexToRAS, 35.0, head.Image->GetSpacing()[0]);
 
-  // 1. The head along a camera path, interleaved.
+  // 1. The head along a camera path, interleaved; the oracle frame of each view right after
+  //    its frame (the hints are that frame's own image).
   {
-    std::vector<double> a, f;
+    std::vector<double> a, o, f;
     View(cam, centre, 0);
     ours.Frame(cam, size, size); // builds the acceleration structures
     peer.Frame(cam, size, size);
+    vtkNew<vtkImageData> hints;
+    bool same = true;
     for (int k = 0; k < frames; ++k)
     {
       View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
       a.push_back(ours.Frame(cam, size, size));
+      hints->DeepCopy(ours.Out);
+      ours.Mapper->SetOracleImage(hints);
+      o.push_back(ours.Frame(cam, size, size));
+      ours.Mapper->SetOracleImage(nullptr);
+      vtkDataArray* c0 = hints->GetPointData()->GetArray("Color");
+      vtkDataArray* c1 = ours.Out->GetPointData()->GetArray("Color");
+      same = same && c0 && c1 && c0->GetNumberOfValues() == c1->GetNumberOfValues() &&
+        std::memcmp(c0->GetVoidPointer(0), c1->GetVoidPointer(0), std::size_t(c0->GetNumberOfValues())) == 0;
       f.push_back(peer.Frame(cam, size, size));
     }
     std::printf("## Colin27 head, %d x %d, %d views around the head (median ms)\n\n", size, size, frames);
     std::printf("| renderer | frame ms | ratio to FixedPoint |\n|---|---|---|\n");
     std::printf("| vtkAttributedVolumeMapper: skin + 116 AAL regions, bisection 1e-3, 0.5 voxel | %.1f | %.2f |\n",
       Median(a), Median(a) / Median(f));
+    std::printf("| the same, rays started at their known first hit's macro-cell (oracle) | %.1f | %.2f |\n",
+      Median(o), Median(o) / Median(f));
     std::printf("| vtkFixedPointVolumeRayCastMapper: opaque skin TF at 35, shaded, 1 voxel | %.1f | 1.00 |\n\n",
       Median(f));
+    std::printf("frame / oracle frame: %.2f (the oracle's images are %s)\n\n", Median(a) / Median(o),
+      same ? "identical" : "DIFFERENT");
+    if (!same)
+      return 1;
   }
   View(cam, centre, -35);
   // 2. Image size.
@@ -234,9 +251,11 @@ int main(int argc, char* argv[])
     vtkDataArray* g = head.Image->GetPointData()->GetScalars();
     vtkDataArray* l = head.Image->GetPointData()->GetArray("Labels");
     const double inputMiB = (g->GetActualMemorySize() + l->GetActualMemorySize()) / 1024.0;
-    std::printf("## Memory\n\ninput arrays %.1f MiB; peak RSS of this process %.1f MiB (VTK, both mappers, "
-                "an OpenGL context included)\n\n",
-      inputMiB, PeakRssMiB());
+    const double extraMiB = ours.Mapper->GetExtraMemorySize() / (1024.0 * 1024.0);
+    std::printf("## Memory\n\ninput arrays %.1f MiB; the mapper's own memory %.2f MiB (%.1f %% of the input: "
+                "macro-cells, label lookup, no converted copies); peak RSS of this process %.1f MiB (VTK, both "
+                "mappers, an OpenGL context included)\n\n",
+      inputMiB, extraMiB, 100.0 * extraMiB / inputMiB, PeakRssMiB());
   }
   // 5. Interactive: a window asking for 15 frames per second.
   {

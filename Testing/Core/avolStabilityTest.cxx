@@ -1328,6 +1328,15 @@ TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
     // Without the distance field a ray would stop in each of the ~24+ cells it crosses.
     EXPECT_LT(double(skipped.Stats.SkippedCells) / double(skipped.Stats.Rays), 8.0);
     EXPECT_LT(skipped.Stats.Samples * 10, full.Stats.Samples);
+    // The oracle (rays start at the macro-cell of their known first hit): the same image with
+    // less work.
+    f.Settings.EmptySpaceSkipping = true;
+    f.OraclePosition = full.Position.data();
+    f.OracleDepth = full.Depth.data();
+    const Image oracle = PrepareAndCast(rc, f);
+    ExpectBitIdentical(oracle, full, "the oracle changes nothing");
+    EXPECT_LT(oracle.Stats.SkippedCells, skipped.Stats.SkippedCells);
+    EXPECT_LE(oracle.Stats.Samples + oracle.Stats.EmptySamples, skipped.Stats.Samples + skipped.Stats.EmptySamples);
   }
 }
 
