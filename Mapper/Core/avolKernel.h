@@ -62,7 +62,8 @@ inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const 
       }
       continue;
     }
-    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    const double inv = 1.0 / d[a]; // one division per slab
+    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
     if (ta > tb)
     {
       std::swap(ta, tb);
@@ -203,16 +204,20 @@ inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const 
   const Frame& f = rc.F;
   Ray r;
   const double x = 2.0 * (i + 0.5) / f.Width - 1.0, y = 2.0 * (j + 0.5) / f.Height - 1.0;
-  const dvec3 nearP = Unproject(f.Camera.NdcToWorld, x, y, -1.0);
-  const dvec3 farP = Unproject(f.Camera.NdcToWorld, x, y, 1.0);
-  const dvec3 span = farP - nearP;
+  // The near and far points from the frame's precomputed columns (RayCaster::RayW, RayI).
+  const glm::dvec4 w = x * rc.RayW[0] + y * rc.RayW[1];
+  const glm::dvec4 hn = w + rc.RayW[2], hf = w + rc.RayW[3];
+  const double wn = 1.0 / hn.w, wf = 1.0 / hf.w;
+  const dvec3 nearP = dvec3(hn) * wn;
+  const dvec3 span = dvec3(hf) * wf - nearP;
   const double len = glm::length(span);
   r.WorldOrigin = nearP;
   if (!(len > 0) || !std::isfinite(len))
   {
     return r;
   }
-  r.WorldDir = span / len;
+  const double invLen = 1.0 / len;
+  r.WorldDir = span * invLen;
   double t1 = len;
   if (f.DepthLimit)
   {
@@ -223,8 +228,9 @@ inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const 
       t1 = std::min(t1, glm::dot(stop - nearP, r.WorldDir));
     }
   }
-  r.Origin = dvec3(f.WorldToIndex * glm::dvec4(nearP, 1.0));
-  r.Dir = dmat3(f.WorldToIndex) * r.WorldDir;
+  const glm::dvec4 v = x * rc.RayI[0] + y * rc.RayI[1];
+  r.Origin = dvec3(v + rc.RayI[2]) * wn;
+  r.Dir = (dvec3(v + rc.RayI[3]) * wf - r.Origin) * invLen;
   BuildSegments(f, lo, hi, 0.0, t1, -vec3(r.WorldDir), r);
   return r;
 }

@@ -397,7 +397,7 @@ private:
       const dvec3 p = ray.Origin + t * ray.Dir;
       const Cell c = LocateCellInside(p, this->CellHi);
       std::uint32_t uniform = MacroCells::Mixed; // the macro-cell's one label, if it has one
-      if (this->Skipping && j >= 0)
+      if (this->Skipping)
       {
         const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
           c.Base[2] / MacroCells::Size };
@@ -410,7 +410,7 @@ private:
           prev = nullptr;
           continue;
         }
-        if (!prev)
+        if (!prev && j >= 0)
         {
           prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
         }
@@ -428,7 +428,7 @@ private:
           cur = cur == &a ? &b : &a;
           continue;
         }
-        if (!prev->Located)
+        if (prev && !prev->Located)
         {
           this->Locate(*prev, prev->P, prev->C);
         }

@@ -238,6 +238,16 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->Tolerance[v] = float(s.Tolerance * scale);
     this->FlatGradient[v] = float(kFlatGradient * scale);
   }
+  const dmat4& n2w = frame.Camera.NdcToWorld;
+  const dmat4 n2i = frame.WorldToIndex * n2w;
+  this->RayW[0] = n2w[0];
+  this->RayW[1] = n2w[1];
+  this->RayW[2] = n2w[3] - n2w[2];
+  this->RayW[3] = n2w[3] + n2w[2];
+  this->RayI[0] = n2i[0];
+  this->RayI[1] = n2i[1];
+  this->RayI[2] = n2i[3] - n2i[2];
+  this->RayI[3] = n2i[3] + n2i[2];
   // Gradients transform with the inverse transpose of index -> world.
   this->NormalMatrix = glm::transpose(dmat3(frame.WorldToIndex));
   this->VoxelSize = std::numeric_limits<double>::infinity();

@@ -76,6 +76,10 @@ public:
   // neighbourhood): 1e-5 of the volume's gray range per voxel; the indicator's is 1e-5.
   float FlatGradient[Frame::MaxVolumes] = {};
   double DomainLo[3] = {}, DomainHi[3] = {};
+  /// The viewing rays as functions of the pixel's NDC point (x, y): the homogeneous world
+  /// points x W[0] + y W[1] + W[2] (near plane) and + W[3] (far plane), the same in index space
+  /// with I (index -> world is affine: the same w).
+  glm::dvec4 RayW[4], RayI[4];
   double VoxelSize = 1; // smallest voxel edge in world units
   // Some object is not classified by a gray range: manual (label indicator) or an RGB
   // ellipsoid. Selects the kernels that test for those (a compile-time feature).
