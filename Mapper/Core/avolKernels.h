@@ -401,7 +401,11 @@ private:
       {
         const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
           c.Base[2] / MacroCells::Size };
-        const int leap = this->RC.Cells.Leap(cell);
+        const std::size_t ci = this->RC.Cells.Index(cell);
+        int leap = this->RC.Cells.Leap(ci);
+        // An active macro-cell none of whose interpolation cells can classify is leapt too.
+        const std::uint64_t bits = leap == 0 && this->Fine ? this->CellBits(ci, cell) : ~std::uint64_t(0);
+        leap += bits == 0;
         if (leap > 0)
         {
           ++st.SkippedCells;
@@ -414,7 +418,7 @@ private:
         {
           prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
         }
-        if (this->Fine && !this->Classifiable(cell, c))
+        if (this->Fine && !Bit(bits, c))
         {
           // No object can classify in this interpolation cell: the sample is class 0, exactly;
           // it is located only if the next sample needs it (rule 1, the surface between them).
@@ -432,7 +436,7 @@ private:
         {
           this->Locate(*prev, prev->P, prev->C);
         }
-        uniform = this->RC.Cells.UniformLabel(cell);
+        uniform = this->RC.Cells.UniformLabel(ci);
       }
       ++st.Samples;
       std::uint16_t o;
@@ -454,22 +458,31 @@ private:
     return false;
   }
 
-  /// Whether an object of the table (drawn or hidden) may classify in interpolation cell c of
-  /// macro-cell `cell` (see MacroCells::CellBits).
-  bool Classifiable(const int cell[3], const Cell& c) const
+  /// The classifiable bits of macro-cell `cell` (index ci), see MacroCells::CellBits.
+  std::uint64_t CellBits(std::size_t ci, const int cell[3]) const
   {
-    const std::uint64_t bits =
-      this->RC.Cells.CellBits(this->RC.Cells.Index(cell), [&] { return this->CellBits(cell); });
+    return this->RC.Cells.CellBits(ci, [&] { return this->ComputeCellBits(cell); });
+  }
+
+  /// Whether an object of the table (drawn or hidden) may classify in interpolation cell c,
+  /// from its macro-cell's bits.
+  static bool Bit(std::uint64_t bits, const Cell& c)
+  {
     constexpr int S = MacroCells::Size;
     static_assert(S * S * S == 64, "one 64-bit word per macro-cell");
     return (bits >> (c.Base[0] % S + S * (c.Base[1] % S) + S * S * (c.Base[2] % S))) & 1u;
+  }
+
+  bool Classifiable(const int cell[3], const Cell& c) const
+  {
+    return Bit(this->CellBits(this->RC.Cells.Index(cell), cell), c);
   }
 
   /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
   /// label is at one of the 8 corners can classify (its range misses the corners' gray range;
   /// the range is widened by the float slack of MacroCells::Activate). Manual and colour
   /// objects may classify wherever their label is.
-  std::uint64_t CellBits(const int cell[3]) const
+  std::uint64_t ComputeCellBits(const int cell[3]) const
   {
     constexpr int S = MacroCells::Size;
     std::uint64_t bits = ~std::uint64_t(0);

@@ -53,18 +53,13 @@ public:
   const int* CellDims() const { return this->Dims; }
   bool Active(const int cell[3]) const { return this->Leap(cell) == 0; }
   /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).
-  int Leap(const int cell[3]) const
-  {
-    return this->Distance[(std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]];
-  }
+  int Leap(const int cell[3]) const { return this->Distance[this->Index(cell)]; }
+  int Leap(std::size_t index) const { return this->Distance[index]; }
   static constexpr int MaxLeap = 255;
   /// The one label of every voxel a sample of the cell can touch, as an offset from the label
   /// range's minimum (the label lookup's index), or Mixed.
   static constexpr std::uint32_t Mixed = 0xffffffffu;
-  std::uint32_t UniformLabel(const int cell[3]) const
-  {
-    return this->Uniform[(std::size_t(cell[2]) * this->Dims[1] + cell[1]) * this->Dims[0] + cell[0]];
-  }
+  std::uint32_t UniformLabel(std::size_t index) const { return this->Uniform[index]; }
   /// Index of a cell in the per-cell arrays.
   std::size_t Index(const int cell[3]) const
   {
