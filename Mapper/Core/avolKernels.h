@@ -63,6 +63,7 @@ public:
     this->LabelSteps.Set(f.Labels.Dims, f.Labels.Inc);
     this->Dims = f.Labels.Dims;
     this->Dt = f.Settings.SampleDistance;
+    this->InvDt = 1.0 / this->Dt;
     this->Skipping = f.Settings.EmptySpaceSkipping && !rc.Cells.Empty();
     // The cell bits bound trilinear interpolation only (the B-spline reads 4x4x4 voxels).
     this->Fine = this->Skipping && !this->Ft.BSpline;
@@ -112,6 +113,7 @@ private:
   CornerSteps LabelSteps;
   const int* Dims = nullptr;
   double Dt = 1;
+  double InvDt = 1;
   double Voxel = 1; // smallest voxel edge, world units
   int CellHi[3] = { 0, 0, 0 }; // largest base voxel of an interpolation cell
   float AttributeLevel = 0.5f; // RenderSettings::AttributeThreshold
@@ -564,16 +566,21 @@ private:
       }
     }
     // t1 is infinite when the ray never leaves the block: keep the lattice index in a range
-    // where k + 1 - k0 cannot overflow (UBSan found it).
-    const double k = std::floor(t1 / this->Dt);
+    // where k + 1 - k0 cannot overflow (UBSan found it). A product instead of the quotient and
+    // a truncating floor: an index one too far skips a sample within rounding of the exit face,
+    // whose neighbourhood the block's margins still cover.
+    double k = t1 * this->InvDt;
     constexpr double kLimit = 4.0e18;
     if (!(k < kLimit))
     {
       return std::numeric_limits<std::int64_t>::max() / 2;
     }
+    k = std::max(k, -kLimit);
+    const double truncated = double(std::int64_t(k));
+    k = truncated > k ? truncated - 1.0 : truncated;
     // The lattice sample exactly on an exit face belongs to the next cell, but its 2x2x2 (and
     // 4x4x4) neighbourhood lies within the margin of the block's cells: it may be leapt too.
-    return std::int64_t(std::max(k, -kLimit)) + 1 - k0;
+    return std::int64_t(k) + 1 - k0;
   }
 
   /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them
