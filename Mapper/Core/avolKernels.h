@@ -401,8 +401,8 @@ private:
       std::uint32_t uniform = MacroCells::Mixed; // the macro-cell's one label, if it has one
       if (this->Skipping)
       {
-        const int cell[3] = { c.Base[0] / MacroCells::Size, c.Base[1] / MacroCells::Size,
-          c.Base[2] / MacroCells::Size };
+        int cell[3];
+        MacroCellOf(c, cell);
         const std::size_t ci = this->RC.Cells.Index(cell);
         int leap = this->RC.Cells.Leap(ci);
         // An active macro-cell none of whose interpolation cells can classify is leapt too.
@@ -472,7 +472,18 @@ private:
   {
     constexpr int S = MacroCells::Size;
     static_assert(S * S * S == 64, "one 64-bit word per macro-cell");
-    return (bits >> (c.Base[0] % S + S * (c.Base[1] % S) + S * S * (c.Base[2] % S))) & 1u;
+    // Base voxels are never negative: unsigned division and remainder are shifts and masks.
+    const unsigned x = unsigned(c.Base[0]) % S, y = unsigned(c.Base[1]) % S, z = unsigned(c.Base[2]) % S;
+    return (bits >> (x + S * y + S * S * z)) & 1u;
+  }
+
+  /// The macro-cell of an interpolation cell.
+  static void MacroCellOf(const Cell& c, int cell[3])
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      cell[a] = int(unsigned(c.Base[a]) / unsigned(MacroCells::Size));
+    }
   }
 
   bool Classifiable(const int cell[3], const Cell& c) const
@@ -595,7 +606,8 @@ private:
     cur = &b;
     const dvec3 q = ray.Origin + this->SampleT(j - 1, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
     const Cell qc = LocateCellInside(q, this->CellHi);
-    const int qcell[3] = { qc.Base[0] / MacroCells::Size, qc.Base[1] / MacroCells::Size, qc.Base[2] / MacroCells::Size };
+    int qcell[3];
+    MacroCellOf(qc, qcell);
     if (this->Fine && !this->Classifiable(qcell, qc))
     {
       // Sample j-1 is class 0 whatever j-2 was: no need to re-create j-2.
