@@ -229,6 +229,7 @@ struct vtkAttributedVolumeMapper::Internals
   int DrawnViewport[4] = { 0, 0, 0, 0 }; // x, y, width, height in display pixels
   int DrawnSize[2] = { 0, 0 };
   double SecondsPerRay = 0; // running estimate from full frames, for the interactive LOD
+  double Overhead = 0;      // the renderer's time beyond our rays (display, frame set-up), seconds
 };
 
 vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
@@ -1026,11 +1027,18 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   double isd = this->ImageSampleDistance;
   vtkRenderWindow* window = ren->GetRenderWindow();
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
+  if (impl.DrawnFor == ren && ren->GetLastRenderTimeInSeconds() > this->LastRenderTime)
+  {
+    // The renderer's last frame beyond our rays: drawing the image, the frame's set-up, the
+    // other props. It does not shrink with the image sample distance as the rays do.
+    impl.Overhead = ren->GetLastRenderTimeInSeconds() - this->LastRenderTime;
+  }
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {
-    // Interaction: as many rays as fit into 70% of 1 / rate (the rest: compositing, the
-    // window's own work, and the estimate's lag of one frame).
-    const double rays = 0.7 / rate / impl.SecondsPerRay;
+    // Interaction: as many rays as fit into 85% of 1 / rate after the overhead (the rest: the
+    // window's own work and the estimates' lag of one frame).
+    const double budget = std::max(0.85 / rate - impl.Overhead, 0.15 / rate);
+    const double rays = budget / impl.SecondsPerRay;
     const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
     isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
   }
