@@ -215,6 +215,10 @@ void Run(Scene& s, int size, int frames)
     {
       r.Apply(s);
       s.Renderer->ResetCameraClippingRange(s.Bounds);
+      // An untimed frame first: a row that changes the classification rebuilds the active
+      // cells and their bits once (the table-change row below shows that cost); the timed
+      // frame is the effect's steady state.
+      s.Mapper->RenderToImage(s.Renderer, s.Volume, size, size, out);
       const Clock::time_point t0 = Clock::now();
       const int ok = s.Mapper->RenderToImage(s.Renderer, s.Volume, size, size, out);
       const double ms = Ms(t0, Clock::now());
@@ -225,6 +229,16 @@ void Run(Scene& s, int size, int frames)
       r.Undo(s);
     }
   }
+  // The cost of a table change itself: frames right after toggling one object's visibility.
+  std::vector<double> changed;
+  for (int f = 0; f < frames; ++f)
+  {
+    s.Table->SetVisibility(s.OuterLabel, f % 2 == 0);
+    const Clock::time_point t0 = Clock::now();
+    s.Mapper->RenderToImage(s.Renderer, s.Volume, size, size, out);
+    changed.push_back(Ms(t0, Clock::now()));
+  }
+  s.Table->SetVisibility(s.OuterLabel, true);
   const double base = Median(rows[0].Ms);
   std::printf("\n## %s, %d x %d, median of %d frames\n\n", s.Name.c_str(), size, size, frames);
   std::printf("| row | frame ms | x base | kernel |\n|---|---|---|---|\n");
@@ -233,6 +247,8 @@ void Run(Scene& s, int size, int frames)
     std::printf("| %s | %.1f | %.2f | %s%s |\n", r.Name.c_str(), Median(r.Ms), Median(r.Ms) / base, r.Kernel.c_str(),
       r.Ok ? "" : " (FAILED to render)");
   }
+  std::printf("| a frame right after toggling the outer object's visibility (rebuilds the active cells) | %.1f | %.2f | |\n",
+    Median(changed), Median(changed) / base);
 }
 } // namespace
 
