@@ -1035,9 +1035,9 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {
-    // Interaction: as many rays as fit into 85% of 1 / rate after the overhead (the rest: the
+    // Interaction: as many rays as fit into 75% of 1 / rate after the overhead (the rest: the
     // window's own work and the estimates' lag of one frame).
-    const double budget = std::max(0.85 / rate - impl.Overhead, 0.15 / rate);
+    const double budget = std::max(0.75 / rate - impl.Overhead, 0.15 / rate);
     const double rays = budget / impl.SecondsPerRay;
     const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
     isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
