@@ -39,6 +39,7 @@
 #include <future>
 #include <limits>
 #include <random>
+#include <array>
 #include <set>
 #include <sstream>
 #include <string>
@@ -1337,6 +1338,50 @@ TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
     ExpectBitIdentical(oracle, full, "the oracle changes nothing");
     EXPECT_LT(oracle.Stats.SkippedCells, skipped.Stats.SkippedCells);
     EXPECT_LE(oracle.Stats.Samples + oracle.Stats.EmptySamples, skipped.Stats.Samples + skipped.Stats.EmptySamples);
+  }
+}
+
+TEST(Skipping, ThinHelixIsNeverMissed)
+{
+  // A one-voxel-thin 26-connected helix (the paper's fig. 16) in a 64^3 volume, by threshold and
+  // as a manual object, trilinear and B-spline, seen from several sides: skipping (leaps,
+  // uniform cells, cell bits) gives the image of the full march, bit for bit, so it never
+  // misses a voxel of it.
+  Data d(64, 64, 64);
+  std::set<std::array<int, 3>> path;
+  for (double s = 0; s < 1; s += 1e-5)
+  {
+    const double a = 6.2832 * 3.0 * s;
+    path.insert({ int(std::lround(32 + 18 * std::cos(a))), int(std::lround(32 + 18 * std::sin(a))),
+      int(std::lround(8 + 48 * s)) });
+  }
+  d.FillIndex([&](int i, int j, int k) { return path.count({ i, j, k }) ? 200.0 : 0.0; },
+    [&](int i, int j, int k) -> std::int64_t { return path.count({ i, j, k }) ? 1 : 0; });
+  int views = 0;
+  for (int manual = 0; manual < 2; ++manual)
+  {
+    for (Reconstruction k : { Reconstruction::Trilinear, Reconstruction::CubicBSpline })
+    {
+      for (const dvec3 dir : { dvec3(1, 0.2, 0.1), dvec3(0, 0, -1), dvec3(-0.3, 1, 0.5) })
+      {
+        SCOPED_TRACE("manual " + std::to_string(manual) + ", view " + std::to_string(views));
+        Frame f = d.MakeFrame();
+        f.Objects = { manual ? Manual(1) : Threshold(1, 60, 1e9) };
+        f.Settings.Kernel = k;
+        f.Settings.SampleDistance = 0.5;
+        const dvec3 centre(32, 32, 32);
+        Parallel(f, centre - 80.0 * glm::normalize(dir), centre, 34, 34, 96, 96);
+        RayCaster rc;
+        const Image skipped = PrepareAndCast(rc, f);
+        CheckImage(rc, skipped);
+        f.Settings.EmptySpaceSkipping = false;
+        const Image full = PrepareAndCast(rc, f);
+        ExpectBitIdentical(skipped, full, "skipping changes nothing");
+        EXPECT_GT(full.Stats.Hits, 200u); // (the 4^3 indicator at 0.5 thins a one-voxel line)
+        EXPECT_GT(skipped.Stats.SkippedCells, 0u);
+        ++views;
+      }
+    }
   }
 }
 
