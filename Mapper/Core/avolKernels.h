@@ -124,6 +124,17 @@ private:
 
   void Locate(Sample& s, const dvec3& p) const { this->Locate(s, p, LocateCell(p, this->Dims)); }
 
+  /// A sample known to be class 0 (no object can classify in its cell): position and cell only;
+  /// Locate fills the rest if a later sample needs it.
+  static void Defer(Sample& s, const dvec3& p, const Cell& cell)
+  {
+    s.P = p;
+    s.C = cell;
+    s.GrayMask = 0;
+    s.Located = false;
+    s.Class = 0;
+  }
+
   /// `uniform`: the label of every voxel around the cell (a uniform macro-cell's, as a label
   /// lookup index), which spares the eight label loads, or MacroCells::Mixed.
   void Locate(Sample& s, const dvec3& p, const Cell& cell, std::uint32_t uniform = MacroCells::Mixed) const
@@ -424,11 +435,7 @@ private:
         {
           // No object can classify in this interpolation cell: the sample is class 0, exactly;
           // it is located only if the next sample needs it (rule 1, the surface between them).
-          cur->P = p;
-          cur->C = c;
-          cur->GrayMask = 0;
-          cur->Located = false;
-          cur->Class = 0;
+          Defer(*cur, p, c);
           ++st.EmptySamples;
           prev = cur;
           cur = cur == &a ? &b : &a;
@@ -492,8 +499,8 @@ private:
   }
 
   /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
-  /// label is at one of the 8 corners can classify (its range misses the corners' gray range;
-  /// the range is widened by the float slack of MacroCells::Activate). Manual and colour
+  /// label is at one of the 8 corners can classify (its range misses the corners' gray range,
+  /// widened by the float slack: RangeMeets). Manual and colour
   /// objects may classify wherever their label is.
   std::uint64_t ComputeCellBits(const int cell[3]) const
   {
@@ -540,12 +547,11 @@ private:
                 lo = g < lo ? g : lo; // NaN ignored, as in the macro-cells' ranges
                 hi = g > hi ? g : hi;
               }
-              const float slack = 1e-5f * std::max(std::fabs(lo), std::fabs(hi));
-              range[v][0] = lo - slack;
-              range[v][1] = hi + slack;
+              range[v][0] = lo;
+              range[v][1] = hi;
               have |= 1u << v;
             }
-            any = !(range[v][1] < obj.Lower || range[v][0] > obj.Upper);
+            any = RangeMeets(range[v][0], range[v][1], obj.Lower, obj.Upper);
           }
           if (!any)
           {
@@ -611,11 +617,7 @@ private:
     if (this->Fine && !this->Classifiable(qcell, qc))
     {
       // Sample j-1 is class 0 whatever j-2 was: no need to re-create j-2.
-      p1->P = q;
-      p1->C = qc;
-      p1->GrayMask = 0;
-      p1->Located = false;
-      p1->Class = 0;
+      Defer(*p1, q, qc);
       return p1;
     }
     if (j - 2 >= -1)

@@ -156,13 +156,8 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
           active = true;
           break;
         }
-        // The kernel compares float values with float bounds; interpolation in float may
-        // overshoot the corner range by a few ulps, so the range is widened by that much.
-        float lo = this->Min[o->Volume * n + c], hi = this->Max[o->Volume * n + c];
-        const float slack = 1e-5f * std::max(std::fabs(lo), std::fabs(hi));
-        lo -= slack;
-        hi += slack;
-        if (!(hi < float(o->Lower) || lo > float(o->Upper)))
+        // The kernel compares float values with float bounds.
+        if (RangeMeets(this->Min[o->Volume * n + c], this->Max[o->Volume * n + c], float(o->Lower), float(o->Upper)))
         {
           active = true;
           break;

@@ -28,7 +28,9 @@
 
 #include "avolFrame.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -38,6 +40,14 @@ namespace avol
 inline unsigned LabelBit(std::int64_t label)
 {
   return unsigned((std::uint64_t(label) * 0x9E3779B97F4A7C15ull) >> 58);
+}
+
+/// Whether a float range [lo, hi] of voxel values meets an object's [lower, upper] once
+/// widened by the few ulps a float interpolation may overshoot its corners' range.
+inline bool RangeMeets(float lo, float hi, float lower, float upper)
+{
+  const float slack = 1e-5f * std::max(std::fabs(lo), std::fabs(hi));
+  return !(hi + slack < lower || lo - slack > upper);
 }
 
 class MacroCells
