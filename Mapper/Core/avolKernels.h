@@ -367,11 +367,12 @@ private:
     }
     const dvec3 hit(f.OraclePosition[3 * pixel], f.OraclePosition[3 * pixel + 1], f.OraclePosition[3 * pixel + 2]);
     const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir);
-    const Cell c = LocateCellInside(ray.Origin + t * ray.Dir, this->CellHi);
+    int cell[3];
+    MacroCellOf(LocateCellInside(ray.Origin + t * ray.Dir, this->CellHi), cell);
     double lo[3], hi[3];
     for (int a = 0; a < 3; ++a)
     {
-      lo[a] = double(c.Base[a] / MacroCells::Size * MacroCells::Size);
+      lo[a] = double(cell[a] * MacroCells::Size);
       hi[a] = lo[a] + MacroCells::Size;
     }
     double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
@@ -625,9 +626,8 @@ private:
       this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir);
       older = &b;
     }
-    this->Locate(*p1, ray.Origin + this->SampleT(j - 1, k0, seg.T0, jEnd, seg.T1) * ray.Dir);
+    this->Locate(*p1, q);
     p1->Class = this->Classify(*p1, older, clock, st);
-    cur = &b;
     return p1;
   }
 

@@ -61,9 +61,7 @@ public:
   void Activate(const std::vector<ObjectDesc>& objects);
 
   const int* CellDims() const { return this->Dims; }
-  bool Active(const int cell[3]) const { return this->Leap(cell) == 0; }
   /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).
-  int Leap(const int cell[3]) const { return this->Distance[this->Index(cell)]; }
   int Leap(std::size_t index) const { return this->Distance[index]; }
   static constexpr int MaxLeap = 255;
   /// The one label of every voxel a sample of the cell can touch, as an offset from the label
