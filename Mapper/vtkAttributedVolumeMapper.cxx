@@ -1240,6 +1240,10 @@ vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfClippedRays() const
 {
   return this->Impl->Stats.ClippedRays;
 }
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfCulledRays() const
+{
+  return this->Impl->Stats.CulledRays;
+}
 
 double vtkAttributedVolumeMapper::GetLastStageFraction(int stage) const
 {

@@ -362,6 +362,9 @@ public:
   vtkTypeUInt64 GetLastNumberOfShadowSamples() const;
   vtkTypeUInt64 GetLastNumberOfColorFetches() const;
   vtkTypeUInt64 GetLastNumberOfClippedRays() const;
+  /// Rays not cast because no active macro-cell projects onto their pixel (empty-space
+  /// skipping in image space); they count among GetLastNumberOfRays.
+  vtkTypeUInt64 GetLastNumberOfCulledRays() const;
   /// Wall time of the last frame's ray casting, seconds.
   vtkGetMacro(LastRenderTime, double);
   /// The kernel the last frame ran (e.g. "Reclassify<Trilinear>").

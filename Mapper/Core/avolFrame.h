@@ -266,6 +266,7 @@ struct Statistics
   std::uint64_t ShadowSamples = 0;
   std::uint64_t ColorFetches = 0;
   std::uint64_t ClippedRays = 0; // rays whose interval a clipping plane or cropping changed
+  std::uint64_t CulledRays = 0;  // rays outside the footprint of the active cells (not cast)
   std::uint64_t ProfiledRays = 0;
   /// Cycles spent per stage on the profiled rays (see Stage).
   std::uint64_t StageCycles[7] = {};

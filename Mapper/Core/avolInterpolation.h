@@ -123,11 +123,11 @@ inline vec3 TrilinearGradient(const float v[8], const float f[3])
 /// B-spline value lies within the range of its 64 samples (the macro-cells rely on this).
 inline void BSplineWeights(float t, float w[4], float dw[4])
 {
-  const float t2 = t * t, t3 = t2 * t, u = 1.f - t;
-  w[0] = u * u * u / 6.f;
-  w[1] = (3.f * t3 - 6.f * t2 + 4.f) / 6.f;
-  w[2] = (-3.f * t3 + 3.f * t2 + 3.f * t + 1.f) / 6.f;
-  w[3] = t3 / 6.f;
+  const float t2 = t * t, t3 = t2 * t, u = 1.f - t, sixth = 1.f / 6.f;
+  w[0] = u * u * u * sixth;
+  w[1] = (3.f * t3 - 6.f * t2 + 4.f) * sixth;
+  w[2] = (-3.f * t3 + 3.f * t2 + 3.f * t + 1.f) * sixth;
+  w[3] = t3 * sixth;
   dw[0] = -0.5f * u * u;
   dw[1] = 0.5f * (3.f * t2 - 4.f * t);
   dw[2] = 0.5f * (-3.f * t2 + 2.f * t + 1.f);
@@ -140,6 +140,32 @@ template <class T>
 inline void Gather64(const T* data, const int dims[3], const index_t inc[3], const int base[3],
   float v[64], int idx[3][4])
 {
+  if (inc[0] == 1 && base[0] >= 1 && base[1] >= 1 && base[2] >= 1 && base[0] + 2 < dims[0] &&
+    base[1] + 2 < dims[1] && base[2] + 2 < dims[2])
+  {
+    // Inside the grid with contiguous rows (the rule): no clamping, rows of 4 in a row.
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int i = 0; i < 4; ++i)
+      {
+        idx[a][i] = base[a] - 1 + i;
+      }
+    }
+    const T* corner = data + (base[0] - 1) + (base[1] - 1) * inc[1] + (base[2] - 1) * inc[2];
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int j = 0; j < 4; ++j)
+      {
+        const T* row = corner + k * inc[2] + j * inc[1];
+        float* out = v + 16 * k + 4 * j;
+        for (int i = 0; i < 4; ++i)
+        {
+          out[i] = float(row[i]);
+        }
+      }
+    }
+    return;
+  }
   index_t off[3][4];
   for (int a = 0; a < 3; ++a)
   {
@@ -163,32 +189,63 @@ inline void Gather64(const T* data, const int dims[3], const index_t inc[3], con
   }
 }
 
-/// Cubic B-spline value and gradient (index units) from a 4x4x4 block.
+/// Four floats, one per x offset of a 4x4x4 block's row: with GCC and Clang a vector register
+/// (the sums of BSpline are four independent lanes).
+#if defined(__GNUC__)
+typedef float Lanes4 __attribute__((vector_size(16)));
+#else
+struct Lanes4
+{
+  float L[4];
+  float& operator[](int i) { return L[i]; }
+  float operator[](int i) const { return L[i]; }
+};
+inline Lanes4 operator*(float a, const Lanes4& b) { return Lanes4{ { a * b[0], a * b[1], a * b[2], a * b[3] } }; }
+inline Lanes4 operator*(const Lanes4& a, const Lanes4& b) { return Lanes4{ { a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3] } }; }
+inline Lanes4& operator+=(Lanes4& a, const Lanes4& b)
+{
+  for (int i = 0; i < 4; ++i)
+  {
+    a[i] += b[i];
+  }
+  return a;
+}
+#endif
+
+AVOL_INLINE float Sum(const Lanes4& a)
+{
+  return (a[0] + a[1]) + (a[2] + a[3]);
+}
+
+/// Cubic B-spline value and gradient (index units) from a 4x4x4 block. The rows along x are
+/// summed with their y and z weights first, four x lanes at a time; the x weights come last.
 inline float BSpline(const float v[64], const float f[3], vec3* gradient)
 {
   float wx[4], wy[4], wz[4], dx[4], dy[4], dz[4];
   BSplineWeights(f[0], wx, dx);
   BSplineWeights(f[1], wy, dy);
   BSplineWeights(f[2], wz, dz);
-  float value = 0, gx = 0, gy = 0, gz = 0;
+  Lanes4 sv = {}, sy = {}, sz = {};
   for (int k = 0; k < 4; ++k)
   {
     for (int j = 0; j < 4; ++j)
     {
-      const float* row = v + 16 * k + 4 * j;
-      const float sx = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
-      const float sdx = dx[0] * row[0] + dx[1] * row[1] + dx[2] * row[2] + dx[3] * row[3];
-      value += wz[k] * wy[j] * sx;
-      gx += wz[k] * wy[j] * sdx;
-      gy += wz[k] * dy[j] * sx;
-      gz += dz[k] * wy[j] * sx;
+      Lanes4 row;
+      for (int i = 0; i < 4; ++i)
+      {
+        row[i] = v[16 * k + 4 * j + i];
+      }
+      sv += (wz[k] * wy[j]) * row;
+      sy += (wz[k] * dy[j]) * row;
+      sz += (dz[k] * wy[j]) * row;
     }
   }
+  const Lanes4 lx = { wx[0], wx[1], wx[2], wx[3] }, ldx = { dx[0], dx[1], dx[2], dx[3] };
   if (gradient)
   {
-    *gradient = vec3(gx, gy, gz);
+    *gradient = vec3(Sum(ldx * sv), Sum(lx * sy), Sum(lx * sz));
   }
-  return value;
+  return Sum(lx * sv);
 }
 
 /// Central differences at the 8 inner corners of a 4x4x4 block (one-sided where the grid

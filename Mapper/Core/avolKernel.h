@@ -438,7 +438,7 @@ struct PixelResult
     return this->Alpha >= 0.995f;
   }
 
-  void Write(const Frame& f, const Buffers& out, std::size_t pixel) const
+  void Write(const RayCaster& rc, const Buffers& out, std::size_t pixel) const
   {
     if (out.Color)
     {
@@ -456,7 +456,7 @@ struct PixelResult
       {
         for (int k = 0; k < 4; ++k)
         {
-          c[k] = (unsigned char)std::lround(255.f * std::min(std::max(f.Background[k], 0.f), 1.f));
+          c[k] = rc.BackgroundBytes[k];
         }
       }
     }

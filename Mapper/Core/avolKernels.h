@@ -102,6 +102,10 @@ private:
     bool Located = true;   // Nb and AnyObject are set (else only P and C: class 0, known)
     unsigned GrayMask = 0; // which Value[v] are computed
     float Value[Frame::MaxVolumes];
+    // The trilinear kernel's corner values of the last volume interpolated (CornerVolume, -1:
+    // none): surface location between two samples reuses them where its points share a cell.
+    int CornerVolume = -1;
+    float Corners[8];
   };
 
   const RayCaster& RC;
@@ -131,6 +135,7 @@ private:
     s.P = p;
     s.C = cell;
     s.GrayMask = 0;
+    s.CornerVolume = -1;
     s.Located = false;
     s.Class = 0;
   }
@@ -142,6 +147,7 @@ private:
     s.P = p;
     s.C = cell;
     s.GrayMask = 0;
+    s.CornerVolume = -1;
     s.Located = true;
     if (uniform != MacroCells::Mixed)
     {
@@ -190,7 +196,17 @@ private:
     if (!(s.GrayMask & (1u << v)))
     {
       StageScope<Clock> scope(clock, StageInterpolation);
-      s.Value[v] = this->GrayAt(v, s.C, st);
+      if (this->Ft.BSpline)
+      {
+        s.Value[v] = this->GrayAt(v, s.C, st);
+      }
+      else
+      {
+        ++st.Interpolations;
+        Gather8(this->Gray[v], this->GraySteps[v], this->GraySteps[v].Offset(s.C.Base), s.Corners);
+        s.CornerVolume = v;
+        s.Value[v] = Trilinear(s.Corners, s.C.Frac);
+      }
       s.GrayMask |= 1u << v;
     }
     return s.Value[v];
@@ -332,15 +348,23 @@ private:
   template <class Clock>
   void Render(int i, int j, const Buffers& out, Clock& clock, Statistics& st) const
   {
-    const Ray ray = MakeRay(this->RC, i, j, this->RC.DomainLo, this->RC.DomainHi);
+    const std::size_t pixel = std::size_t(j) * this->RC.F.Width + i;
     PixelResult px;
     ++st.Rays;
+    const double depth = this->RC.FootprintDepth(i, j); // -inf without skipping
+    if (!(depth < std::numeric_limits<double>::infinity()))
+    {
+      ++st.CulledRays; // no active cell on the ray: background, not cast
+      px.Write(this->RC, out, pixel);
+      return;
+    }
+    const Ray ray = MakeRay(this->RC, i, j, this->RC.DomainLo, this->RC.DomainHi);
     st.ClippedRays += ray.Clipped;
     auto surface = [&](Sample* prev, Sample& cur, const Segment& seg) {
       ++st.Hits;
       return this->Surface(ray, seg, prev, cur, px, clock, st);
     };
-    const double start = this->OracleStart(ray, std::size_t(j) * this->RC.F.Width + i);
+    const double start = std::max(this->RC.FootprintStartOf(depth, ray.WorldDir), this->OracleStart(ray, pixel));
     for (int s = 0; s < ray.NumberOfSegments; ++s)
     {
       if (this->MarchSegment(ray, ray.Segments[s], surface, clock, st, start))
@@ -348,7 +372,7 @@ private:
         break;
       }
     }
-    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+    px.Write(this->RC, out, pixel);
     clock.Flush(st);
   }
 
@@ -783,9 +807,29 @@ private:
     const dvec3 p0 = prev.P, seg = cur.P - prev.P;
     auto fieldAt = [&](double s) -> double {
       const dvec3 p = p0 + s * seg;
-      if (volume >= 0)
+      if (volume >= 0 && this->Ft.BSpline)
       {
         return sign * (this->GrayAt(volume, LocateCell(p, this->Dims), st) - threshold);
+      }
+      if (volume >= 0)
+      {
+        // Between two samples of the march: inside the domain, as they are. (On an axis of
+        // one sample the fraction is not 0 as LocateCell's, but both corners are the same
+        // voxel there, and the value is exactly the same.)
+        const Cell c = LocateCellInside(p, this->CellHi);
+        // Most points lie in the cell of one of the two samples: their corners are at hand.
+        auto same = [&c, volume](const Sample& q) {
+          return q.CornerVolume == volume && q.C.Base[0] == c.Base[0] && q.C.Base[1] == c.Base[1] &&
+            q.C.Base[2] == c.Base[2];
+        };
+        ++st.Interpolations;
+        if (same(prev) || same(cur))
+        {
+          return sign * (Trilinear(same(prev) ? prev.Corners : cur.Corners, c.Frac) - threshold);
+        }
+        float corners[8];
+        Gather8(this->Gray[volume], this->GraySteps[volume], this->GraySteps[volume].Offset(c.Base), corners);
+        return sign * (Trilinear(corners, c.Frac) - threshold);
       }
       Sample q;
       this->Locate(q, p);
@@ -1055,7 +1099,7 @@ public:
     for (int s = 0; s < ray.NumberOfSegments && !this->March(ray, ray.Segments[s], px, st); ++s)
     {
     }
-    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+    px.Write(this->RC, out, std::size_t(j) * this->RC.F.Width + i);
   }
 
 private:
@@ -1181,7 +1225,7 @@ public:
     for (int s = 0; s < ray.NumberOfSegments && !this->March(ray, ray.Segments[s], px, st); ++s)
     {
     }
-    px.Write(this->RC.F, out, std::size_t(j) * this->RC.F.Width + i);
+    px.Write(this->RC, out, std::size_t(j) * this->RC.F.Width + i);
   }
 
 private:

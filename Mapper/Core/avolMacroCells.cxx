@@ -167,7 +167,56 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
     this->Distance[c] = active ? 0 : MaxLeap;
   }
   this->ComputeLeaps();
+  this->ComputeBoxes();
   this->ResetCellBits();
+}
+
+void MacroCells::ComputeBoxes()
+{
+  this->Boxes.clear();
+  constexpr int B = BlockSize;
+  for (int bz = 0; bz < this->Dims[2]; bz += B)
+  {
+    for (int by = 0; by < this->Dims[1]; by += B)
+    {
+      for (int bx = 0; bx < this->Dims[0]; bx += B)
+      {
+        int lo[3] = { this->Dims[0], this->Dims[1], this->Dims[2] }, hi[3] = { -1, -1, -1 };
+        for (int z = bz; z < std::min(bz + B, this->Dims[2]); ++z)
+        {
+          for (int y = by; y < std::min(by + B, this->Dims[1]); ++y)
+          {
+            for (int x = bx; x < std::min(bx + B, this->Dims[0]); ++x)
+            {
+              const int c[3] = { x, y, z };
+              if (this->Distance[this->Index(c)] == 0)
+              {
+                for (int a = 0; a < 3; ++a)
+                {
+                  lo[a] = std::min(lo[a], c[a]);
+                  hi[a] = std::max(hi[a], c[a]);
+                }
+              }
+            }
+          }
+        }
+        if (hi[0] < 0)
+        {
+          continue;
+        }
+        // A sample whose cell has base voxel v along an axis lies in [v, v + 1] (clamped
+        // samples at the grid's ends too, up to rounding): cell c's samples in
+        // [c * Size, (c + 1) * Size]. One voxel of margin absorbs every rounding.
+        Box box;
+        for (int a = 0; a < 3; ++a)
+        {
+          box.Lo[a] = float(lo[a] * Size - 1);
+          box.Hi[a] = float((hi[a] + 1) * Size + 1);
+        }
+        this->Boxes.push_back(box);
+      }
+    }
+  }
 }
 
 void MacroCells::ResetCellBits()
@@ -219,7 +268,7 @@ std::size_t MacroCells::MemorySize() const
 {
   return this->Signature.size() * sizeof(std::uint64_t) + this->Distance.size() +
     this->Uniform.size() * sizeof(std::uint32_t) + this->Signature.size() * (sizeof(std::uint64_t) + 1) +
-    (this->Min.size() + this->Max.size()) * sizeof(float);
+    (this->Min.size() + this->Max.size()) * sizeof(float) + this->Boxes.capacity() * sizeof(Box);
 }
 
 } // namespace avol

@@ -23,6 +23,9 @@
 // To leap far in few steps, every cell also stores its Chebyshev distance (in cells, capped at
 // 255) to the nearest active cell: 0 for an active cell, d > 0 when every cell within d - 1 of
 // it is inactive, so a ray may leave the whole (2d - 1)^3 block of cells in one step.
+//
+// For the image-space footprint (RayCaster), the active cells are also summarized as boxes:
+// per block of BlockSize^3 cells, the bounds of its active cells, widened by a voxel.
 #ifndef avolMacroCells_h
 #define avolMacroCells_h
 
@@ -89,12 +92,24 @@ public:
     this->Ready[index].store(1, std::memory_order_release);
     return bits;
   }
+  /// An index-space box holding every sample position (up to rounding, with a voxel to
+  /// spare) whose interpolation cell lies in one of a set of active cells.
+  struct Box
+  {
+    float Lo[3], Hi[3];
+  };
+  /// Cells per block edge of the active boxes.
+  static constexpr int BlockSize = 2;
+  /// One box per block of BlockSize^3 cells with an active cell: the bounds of its active
+  /// cells. Every sample of an active cell lies in one of them. Rebuilt by Activate.
+  const std::vector<Box>& ActiveBoxes() const { return this->Boxes; }
   bool Empty() const { return this->Signature.empty(); }
   std::size_t NumberOfCells() const { return this->Signature.size(); }
   std::size_t MemorySize() const;
 
 private:
   void ComputeLeaps();
+  void ComputeBoxes();
   void ResetCellBits();
 
   int Dims[3] = { 0, 0, 0 };
@@ -103,6 +118,7 @@ private:
   std::vector<std::uint32_t> Uniform; // UniformLabel() of every cell
   std::vector<float> Min, Max; // [volume][cell]
   std::vector<std::uint8_t> Distance; // Leap() of every cell
+  std::vector<Box> Boxes;             // ActiveBoxes()
   // CellBits() of every cell, filled on demand during the frames.
   std::unique_ptr<std::atomic<std::uint64_t>[]> Words;
   std::unique_ptr<std::atomic<std::uint8_t>[]> Ready;

@@ -5,6 +5,7 @@
 #include "avolDispatch.h"
 #include "avolKernels.h"
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -30,6 +31,7 @@ void Statistics::Add(const Statistics& o)
   this->ShadowSamples += o.ShadowSamples;
   this->ColorFetches += o.ColorFetches;
   this->ClippedRays += o.ClippedRays;
+  this->CulledRays += o.CulledRays;
   this->ProfiledRays += o.ProfiledRays;
   for (int k = 0; k < NumberOfStages; ++k)
   {
@@ -264,8 +266,128 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->DomainLo[a] = lv.Dims[a] > 1 ? 0.0 : -0.5;
     this->DomainHi[a] = lv.Dims[a] > 1 ? lv.Dims[a] - 1.0 : 0.5;
   }
+  for (int k = 0; k < 4; ++k)
+  {
+    this->BackgroundBytes[k] =
+      (unsigned char)std::lround(255.f * std::min(std::max(frame.Background[k], 0.f), 1.f));
+  }
+  this->PrepareFootprint();
   this->SelectKernel();
   return std::string();
+}
+
+void RayCaster::PrepareFootprint()
+{
+  this->Footprint.clear();
+  this->FootprintTiles[0] = this->FootprintTiles[1] = 0;
+  this->FootprintNormal = dvec3(0.0);
+  const Frame& f = this->F;
+  if (!f.Settings.EmptySpaceSkipping || this->Cells.Empty())
+  {
+    return;
+  }
+  constexpr int T = FootprintTile;
+  const int tx = (f.Width + T - 1) / T, ty = (f.Height + T - 1) / T;
+  this->FootprintTiles[0] = tx;
+  this->FootprintTiles[1] = ty;
+  const double inf = std::numeric_limits<double>::infinity();
+  this->Footprint.assign(std::size_t(tx) * ty, inf);
+  // A ray starts on the near plane (t = 0) with a unit direction d: with n the near plane's
+  // unit normal toward the far plane and `offset` its distance from the origin, a point x of
+  // the ray has t dot(d, n) = dot(n, x) - offset. The box's least value of that linear
+  // function is at a corner.
+  const dmat4& n2w = f.Camera.NdcToWorld;
+  const dvec3 a = detail::Unproject(n2w, -1, -1, -1), b = detail::Unproject(n2w, 1, -1, -1),
+              c = detail::Unproject(n2w, -1, 1, -1), far = detail::Unproject(n2w, 0, 0, 1);
+  dvec3 n = glm::cross(b - a, c - a);
+  const double len = glm::length(n);
+  if (!(len > 0) || !std::isfinite(len))
+  {
+    this->Footprint.assign(this->Footprint.size(), -inf); // no bound: every ray is cast
+    return;
+  }
+  n /= len;
+  if (glm::dot(n, far - a) < 0)
+  {
+    n = -n;
+  }
+  const double offset = glm::dot(n, a);
+  this->FootprintNormal = n;
+  const dmat4 toNdc = f.Camera.WorldToNdc * f.IndexToWorld;
+  // Rounding of the projection and of the bound: a pixel and half a voxel to spare.
+  const double slack = 0.5 * this->VoxelSize;
+  for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
+  {
+    glm::dvec4 corner[8];
+    double d[8], depth = inf, deepest = -inf;
+    for (int k = 0; k < 8; ++k)
+    {
+      corner[k] = glm::dvec4((k & 1) ? box.Hi[0] : box.Lo[0], (k & 2) ? box.Hi[1] : box.Lo[1],
+        (k & 4) ? box.Hi[2] : box.Lo[2], 1.0);
+      d[k] = glm::dot(n, dvec3(f.IndexToWorld * corner[k])) - offset;
+      depth = std::min(depth, d[k]);
+      deepest = std::max(deepest, d[k]);
+    }
+    if (!(deepest >= 0))
+    {
+      continue; // wholly behind the near plane, where no ray goes
+    }
+    // The image of the box's part beyond the near plane: its corners there and the points
+    // where its edges cross the plane (all in front of the eye).
+    double x0 = inf, x1 = -inf, y0 = inf, y1 = -inf;
+    bool whole = false; // a point not in front of the eye (or not finite): any pixel
+    auto project = [&](const glm::dvec4& p) {
+      const glm::dvec4 h = toNdc * p;
+      if (!(h.w > 1e-12 * (std::fabs(h.x) + std::fabs(h.y) + std::fabs(h.z))) || !std::isfinite(h.w))
+      {
+        whole = true;
+        return;
+      }
+      // Pixel i's ray goes through x_ndc = 2 (i + 0.5) / Width - 1.
+      const double px = 0.5 * (h.x / h.w + 1.0) * f.Width - 0.5, py = 0.5 * (h.y / h.w + 1.0) * f.Height - 0.5;
+      x0 = std::min(x0, px);
+      x1 = std::max(x1, px);
+      y0 = std::min(y0, py);
+      y1 = std::max(y1, py);
+    };
+    for (int k = 0; k < 8; ++k)
+    {
+      if (d[k] >= 0)
+      {
+        project(corner[k]);
+      }
+      for (int bit = 1; bit < 8; bit <<= 1)
+      {
+        const int m = k | bit;
+        if (m != k && (d[k] < 0) != (d[m] < 0))
+        {
+          project(corner[k] + (d[k] / (d[k] - d[m])) * (corner[m] - corner[k]));
+        }
+      }
+    }
+    depth = std::max(depth, 0.0);
+    int i0 = 0, i1 = f.Width - 1, j0 = 0, j1 = f.Height - 1;
+    if (!whole)
+    {
+      if (!(x1 >= -2 && x0 <= f.Width + 1 && y1 >= -2 && y0 <= f.Height + 1))
+      {
+        continue; // off the image (or not finite)
+      }
+      i0 = int(std::max(std::floor(x0) - 1, 0.0));
+      i1 = int(std::min(std::ceil(x1) + 1, f.Width - 1.0));
+      j0 = int(std::max(std::floor(y0) - 1, 0.0));
+      j1 = int(std::min(std::ceil(y1) + 1, f.Height - 1.0));
+    }
+    const double start = std::isfinite(depth) ? depth - slack - 1e-9 * std::fabs(depth) : -inf;
+    for (int tj = j0 / T; tj <= j1 / T; ++tj)
+    {
+      double* row = this->Footprint.data() + std::size_t(tj) * tx;
+      for (int ti = i0 / T; ti <= i1 / T; ++ti)
+      {
+        row[ti] = std::min(row[ti], start);
+      }
+    }
+  }
 }
 
 void RayCaster::SelectKernel()

@@ -13,6 +13,7 @@
 #include "avolFrame.h"
 #include "avolMacroCells.h"
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -81,6 +82,31 @@ public:
   /// with I (index -> world is affine: the same w).
   glm::dvec4 RayW[4], RayI[4];
   double VoxelSize = 1; // smallest voxel edge in world units
+  unsigned char BackgroundBytes[4] = {}; // Frame::Background as the colour buffer stores it
+  /// The image-space footprint of the active macro-cells (MacroCells::ActiveBoxes), per tile
+  /// of FootprintTile^2 pixels: the least distance, beyond the near plane (along its unit
+  /// normal FootprintNormal), of an active box whose projection covers the tile; +inf where
+  /// none does. A ray of the tile with unit direction d reaches no sample of an active cell
+  /// before t = depth / dot(d, FootprintNormal) (FootprintStartOf): every sample before lies
+  /// in inactive cells, which the march would leap anyway, so the ray may start there, and a
+  /// ray of a tile at +inf is background without being cast. Made by Prepare for every frame
+  /// with empty-space skipping; empty (no bound) without.
+  static constexpr int FootprintTile = 8;
+  std::vector<double> Footprint;
+  int FootprintTiles[2] = { 0, 0 };
+  dvec3 FootprintNormal{ 0.0 };
+  double FootprintDepth(int i, int j) const
+  {
+    return this->Footprint.empty()
+      ? -std::numeric_limits<double>::infinity()
+      : this->Footprint[std::size_t(j / FootprintTile) * this->FootprintTiles[0] + i / FootprintTile];
+  }
+  /// The ray parameter before which a ray of world direction `dir` meets no active cell.
+  double FootprintStartOf(double depth, const dvec3& dir) const
+  {
+    const double c = dir.x * this->FootprintNormal.x + dir.y * this->FootprintNormal.y + dir.z * this->FootprintNormal.z;
+    return depth > 0 && c > 0 ? depth / std::min(c, 1.0) : depth;
+  }
   // Some object is not classified by a gray range: manual (label indicator) or an RGB
   // ellipsoid. Selects the kernels that test for those (a compile-time feature).
   bool HasManual = false;
@@ -95,6 +121,7 @@ private:
   TileKernel Kernel = nullptr;
   const char* KernelName = "";
   void SelectKernel();
+  void PrepareFootprint();
 };
 
 } // namespace avol

@@ -48,7 +48,9 @@ RootResult Bisect(const F& f, double tol, int maxSteps, double minWidth)
       r.S = mid;
       return r;
     }
-    (v >= 0 ? hi : lo) = mid;
+    const bool inside = v >= 0; // NaN: outside
+    hi = inside ? mid : hi;
+    lo = inside ? lo : mid;
   }
   r.S = 0.5 * (lo + hi);
   return r;

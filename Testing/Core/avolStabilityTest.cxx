@@ -1341,6 +1341,106 @@ TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
   }
 }
 
+TEST(Skipping, ImageFootprintCullsBackgroundRaysAndChangesNothing)
+{
+  // A sphere off-centre in a sheared, anisotropic grid: the rays that no active macro-cell
+  // projects onto are not cast, and every ray starts where its tile's nearest active box can
+  // begin. Outside, inside the volume, inside the sphere, an off-axis frustum, a clipping plane
+  // through the sphere, a near plane cutting it: the image equals the full march's, bit for
+  // bit, and no ray meets an active cell before its start (checked along every ray).
+  dmat4 i2w = glm::translate(dmat4(1.0), dvec3(-3, 2, 5)) *
+    glm::rotate(dmat4(1.0), 0.4, glm::normalize(dvec3(1, 2, 0.5))) * glm::scale(dmat4(1.0), dvec3(0.8, 1.0, 1.3));
+  i2w[1][0] = 0.15; // a shear: the index axes are not orthogonal in the world
+  const dvec3 c = dvec3(i2w * glm::dvec4(40, 22, 30, 1));
+  Data d = SphereField(64, 56, 48, i2w, c, 9.0);
+  const dvec3 centre = dvec3(i2w * glm::dvec4(31.5, 27.5, 23.5, 1));
+  for (int view = 0; view < 8; ++view)
+  {
+    SCOPED_TRACE("view " + std::to_string(view));
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    f.Settings.SampleDistance = 0.5;
+    const dvec3 away = glm::normalize(dvec3(0.3, -1, 0.4));
+    switch (view)
+    {
+      case 0:
+        Parallel(f, centre + 120.0 * away, centre, 45, 40, 90, 80);
+        break;
+      case 1:
+        Perspective(f, centre + 150.0 * away, centre, 30, 1.0, 400, 96, 80);
+        break;
+      case 2: // the eye inside the volume, outside the sphere (boxes around the eye)
+        Perspective(f, c + 3.0 * (centre - c), c, 80, 0.5, 200, 80, 64);
+        break;
+      case 7: // the eye just outside the sphere: boxes straddle the near plane and the eye
+        Perspective(f, c + 11.0 * away, c, 110, 0.5, 200, 80, 64);
+        break;
+      case 3: // the eye inside the sphere
+        Perspective(f, c + 2.0 * away, c - away, 90, 0.5, 200, 64, 64);
+        break;
+      case 4: // an off-axis frustum
+      {
+        Perspective(f, centre + 150.0 * away, centre, 30, 1.0, 400, 96, 80);
+        const dmat4 view4 = glm::lookAt(centre + 150.0 * away, centre, UpFor(-away));
+        f.Camera.WorldToNdc = glm::frustum(-0.1, 0.5, -0.35, 0.2, 1.0, 400.0) * view4;
+        f.Camera.NdcToWorld = glm::inverse(f.Camera.WorldToNdc);
+        break;
+      }
+      case 5: // a clipping plane through the sphere: rays start inside the object
+        Parallel(f, centre + 120.0 * away, centre, 45, 40, 90, 80);
+        f.ClippingPlanes.push_back(ClipPlane{ -away, glm::dot(away, c) + 1.5 });
+        break;
+      case 6: // the near plane cuts the sphere
+        Perspective(f, c + 30.0 * away, c, 90, 27.0, 200, 80, 80);
+        break;
+    }
+    RayCaster rc;
+    const Image culled = PrepareAndCast(rc, f);
+    CheckImage(rc, culled);
+    // The bound itself: along every pixel's ray, no point before it (points 0.1 apart) lies in
+    // an active macro-cell, and none at all where the tile is culled.
+    double slack = kInf;
+    int cellHi[3];
+    for (int a = 0; a < 3; ++a)
+      cellHi[a] = std::max(d.Dims[a] - 2, 0);
+    for (int j = 0; j < f.Height; ++j)
+    {
+      for (int i = 0; i < f.Width; ++i)
+      {
+        const PixelRay r = RayOfPixel(f, i, j, rc.DomainLo, rc.DomainHi);
+        const double depth = rc.FootprintDepth(i, j);
+        const double bound = rc.FootprintStartOf(depth, r.Dir);
+        for (double t = r.T0; t <= r.T1; t += 0.1)
+        {
+          int cell[3];
+          const avol::Cell c = avol::LocateCellInside(r.IndexOrigin + t * r.IndexDir, cellHi);
+          for (int a = 0; a < 3; ++a)
+            cell[a] = c.Base[a] / avol::MacroCells::Size;
+          if (rc.Cells.Leap(rc.Cells.Index(cell)) == 0)
+          {
+            ASSERT_GE(t, bound) << "pixel " << i << ", " << j;
+            slack = std::min(slack, t - bound);
+            break;
+          }
+        }
+      }
+    }
+    // Not far either (world units; a box's nearest corner is a few voxels before the entry of
+    // most rays, and the box has a voxel of margin).
+    EXPECT_LT(slack, 8.0);
+    f.Settings.EmptySpaceSkipping = false;
+    const Image full = PrepareAndCast(rc, f);
+    ExpectBitIdentical(culled, full, "the footprint changes nothing");
+    EXPECT_GT(full.Stats.Hits, 50u);
+    EXPECT_EQ(full.Stats.CulledRays, 0u);
+    if (view != 3 && view != 7)
+    {
+      // The sphere covers a small part of each image (the eye inside it or at it sees it all).
+      EXPECT_GT(culled.Stats.CulledRays * 4, culled.Stats.Rays);
+    }
+  }
+}
+
 TEST(Skipping, ThinHelixIsNeverMissed)
 {
   // A one-voxel-thin 26-connected helix (the paper's fig. 16) in a 64^3 volume, by threshold and
