@@ -174,6 +174,11 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
 void MacroCells::ComputeBoxes()
 {
   this->Boxes.clear();
+  this->BoxesValid = this->Dims[0] <= 65535 && this->Dims[1] <= 65535 && this->Dims[2] <= 65535;
+  if (!this->BoxesValid)
+  {
+    return;
+  }
   constexpr int B = BlockSize;
   for (int bz = 0; bz < this->Dims[2]; bz += B)
   {
@@ -204,19 +209,17 @@ void MacroCells::ComputeBoxes()
         {
           continue;
         }
-        // A sample whose cell has base voxel v along an axis lies in [v, v + 1] (clamped
-        // samples at the grid's ends too, up to rounding): cell c's samples in
-        // [c * Size, (c + 1) * Size]. One voxel of margin absorbs every rounding.
         Box box;
         for (int a = 0; a < 3; ++a)
         {
-          box.Lo[a] = float(lo[a] * Size - 1);
-          box.Hi[a] = float((hi[a] + 1) * Size + 1);
+          box.Lo[a] = std::uint16_t(lo[a]);
+          box.Hi[a] = std::uint16_t(hi[a]);
         }
         this->Boxes.push_back(box);
       }
     }
   }
+  this->Boxes.shrink_to_fit();
 }
 
 void MacroCells::ResetCellBits()

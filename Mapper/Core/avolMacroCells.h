@@ -92,17 +92,29 @@ public:
     this->Ready[index].store(1, std::memory_order_release);
     return bits;
   }
-  /// An index-space box holding every sample position (up to rounding, with a voxel to
-  /// spare) whose interpolation cell lies in one of a set of active cells.
+  /// A box of cells, [Lo, Hi] inclusive, in cell coordinates.
   struct Box
   {
-    float Lo[3], Hi[3];
+    std::uint16_t Lo[3], Hi[3];
+    /// The index-space box holding every sample position whose interpolation cell lies in the
+    /// box's cells (a sample of cell c lies in [c Size, (c + 1) Size]), with a voxel to spare
+    /// for any rounding.
+    void IndexBounds(double lo[3], double hi[3]) const
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = double(this->Lo[a]) * Size - 1.0;
+        hi[a] = double(this->Hi[a] + 1) * Size + 1.0;
+      }
+    }
   };
   /// Cells per block edge of the active boxes.
   static constexpr int BlockSize = 2;
   /// One box per block of BlockSize^3 cells with an active cell: the bounds of its active
   /// cells. Every sample of an active cell lies in one of them. Rebuilt by Activate.
   const std::vector<Box>& ActiveBoxes() const { return this->Boxes; }
+  /// Whether ActiveBoxes holds them all (not for grids of more than 65535 cells along an axis).
+  bool HasActiveBoxes() const { return this->BoxesValid; }
   bool Empty() const { return this->Signature.empty(); }
   std::size_t NumberOfCells() const { return this->Signature.size(); }
   std::size_t MemorySize() const;
@@ -119,6 +131,7 @@ private:
   std::vector<float> Min, Max; // [volume][cell]
   std::vector<std::uint8_t> Distance; // Leap() of every cell
   std::vector<Box> Boxes;             // ActiveBoxes()
+  bool BoxesValid = false;
   // CellBits() of every cell, filled on demand during the frames.
   std::unique_ptr<std::atomic<std::uint64_t>[]> Words;
   std::unique_ptr<std::atomic<std::uint8_t>[]> Ready;

@@ -282,7 +282,7 @@ void RayCaster::PrepareFootprint()
   this->FootprintTiles[0] = this->FootprintTiles[1] = 0;
   this->FootprintNormal = dvec3(0.0);
   const Frame& f = this->F;
-  if (!f.Settings.EmptySpaceSkipping || this->Cells.Empty())
+  if (!f.Settings.EmptySpaceSkipping || this->Cells.Empty() || !this->Cells.HasActiveBoxes())
   {
     return;
   }
@@ -291,7 +291,7 @@ void RayCaster::PrepareFootprint()
   this->FootprintTiles[0] = tx;
   this->FootprintTiles[1] = ty;
   const double inf = std::numeric_limits<double>::infinity();
-  this->Footprint.assign(std::size_t(tx) * ty, inf);
+  this->Footprint.assign(std::size_t(tx) * ty, std::numeric_limits<float>::infinity());
   // A ray starts on the near plane (t = 0) with a unit direction d: with n the near plane's
   // unit normal toward the far plane and `offset` its distance from the origin, a point x of
   // the ray has t dot(d, n) = dot(n, x) - offset. The box's least value of that linear
@@ -303,7 +303,7 @@ void RayCaster::PrepareFootprint()
   const double len = glm::length(n);
   if (!(len > 0) || !std::isfinite(len))
   {
-    this->Footprint.assign(this->Footprint.size(), -inf); // no bound: every ray is cast
+    this->Footprint.assign(this->Footprint.size(), -std::numeric_limits<float>::infinity()); // no bound
     return;
   }
   n /= len;
@@ -318,12 +318,13 @@ void RayCaster::PrepareFootprint()
   const double slack = 0.5 * this->VoxelSize;
   for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
   {
+    double lo[3], hi[3];
+    box.IndexBounds(lo, hi);
     glm::dvec4 corner[8];
     double d[8], depth = inf, deepest = -inf;
     for (int k = 0; k < 8; ++k)
     {
-      corner[k] = glm::dvec4((k & 1) ? box.Hi[0] : box.Lo[0], (k & 2) ? box.Hi[1] : box.Lo[1],
-        (k & 4) ? box.Hi[2] : box.Lo[2], 1.0);
+      corner[k] = glm::dvec4((k & 1) ? hi[0] : lo[0], (k & 2) ? hi[1] : lo[1], (k & 4) ? hi[2] : lo[2], 1.0);
       d[k] = glm::dot(n, dvec3(f.IndexToWorld * corner[k])) - offset;
       depth = std::min(depth, d[k]);
       deepest = std::max(deepest, d[k]);
@@ -378,10 +379,13 @@ void RayCaster::PrepareFootprint()
       j0 = int(std::max(std::floor(y0) - 1, 0.0));
       j1 = int(std::min(std::ceil(y1) + 1, f.Height - 1.0));
     }
-    const double start = std::isfinite(depth) ? depth - slack - 1e-9 * std::fabs(depth) : -inf;
+    // Stored as a float, rounded down.
+    const double bound = std::isfinite(depth) ? depth - slack - 1e-9 * std::fabs(depth) : -inf;
+    float start = float(bound);
+    start = double(start) > bound ? std::nextafter(start, -std::numeric_limits<float>::infinity()) : start;
     for (int tj = j0 / T; tj <= j1 / T; ++tj)
     {
-      double* row = this->Footprint.data() + std::size_t(tj) * tx;
+      float* row = this->Footprint.data() + std::size_t(tj) * tx;
       for (int ti = i0 / T; ti <= i1 / T; ++ti)
       {
         row[ti] = std::min(row[ti], start);
@@ -412,6 +416,7 @@ void RayCaster::RenderTile(const Tile& tile, const Buffers& out, Statistics& sta
 std::size_t RayCaster::GetCacheMemorySize() const
 {
   return this->Cells.MemorySize() + this->Lut.size() * sizeof(std::uint16_t) +
+    this->Footprint.capacity() * sizeof(float) +
     this->Objects.size() * sizeof(Object);
 }
 

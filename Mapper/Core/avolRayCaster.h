@@ -92,7 +92,7 @@ public:
   /// ray of a tile at +inf is background without being cast. Made by Prepare for every frame
   /// with empty-space skipping; empty (no bound) without.
   static constexpr int FootprintTile = 8;
-  std::vector<double> Footprint;
+  std::vector<float> Footprint;
   int FootprintTiles[2] = { 0, 0 };
   dvec3 FootprintNormal{ 0.0 };
   double FootprintDepth(int i, int j) const
