@@ -292,6 +292,10 @@ void RayCaster::PrepareFootprint()
   this->FootprintTiles[1] = ty;
   const double inf = std::numeric_limits<double>::infinity();
   this->Footprint.assign(std::size_t(tx) * ty, std::numeric_limits<float>::infinity());
+  if (this->Footprint.capacity() > 2 * this->Footprint.size())
+  {
+    this->Footprint.shrink_to_fit(); // after a much larger image
+  }
   // A ray starts on the near plane (t = 0) with a unit direction d: with n the near plane's
   // unit normal toward the far plane and `offset` its distance from the origin, a point x of
   // the ray has t dot(d, n) = dot(n, x) - offset. The box's least value of that linear

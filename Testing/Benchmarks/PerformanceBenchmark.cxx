@@ -246,8 +246,9 @@ int main(int argc, char* argv[])
     }
     std::printf("\n");
   }
-  // 6. Memory.
+  // 6. Memory, after a head frame of the table's size (caches sized by the image shrink back).
   {
+    ours.Frame(cam, size, size);
     vtkDataArray* g = head.Image->GetPointData()->GetScalars();
     vtkDataArray* l = head.Image->GetPointData()->GetArray("Labels");
     const double inputMiB = (g->GetActualMemorySize() + l->GetActualMemorySize()) / 1024.0;
