@@ -343,7 +343,8 @@ void RayCaster::PrepareFootprint()
     bool whole = false; // a point not in front of the eye (or not finite): any pixel
     auto project = [&](const glm::dvec4& p) {
       const glm::dvec4 h = toNdc * p;
-      if (!(h.w > 1e-12 * (std::fabs(h.x) + std::fabs(h.y) + std::fabs(h.z))) || !std::isfinite(h.w))
+      if (!(h.w > 1e-12 * (std::fabs(h.x) + std::fabs(h.y) + std::fabs(h.z))) || !std::isfinite(h.w) ||
+        !std::isfinite(h.x) || !std::isfinite(h.y))
       {
         whole = true;
         return;
@@ -383,9 +384,9 @@ void RayCaster::PrepareFootprint()
       j0 = int(std::max(std::floor(y0) - 1, 0.0));
       j1 = int(std::min(std::ceil(y1) + 1, f.Height - 1.0));
     }
-    // Stored as a float, rounded down.
+    // Stored as a float, rounded down (and never beyond the float range).
     const double bound = std::isfinite(depth) ? depth - slack - 1e-9 * std::fabs(depth) : -inf;
-    float start = float(bound);
+    float start = float(std::min(bound, double(std::numeric_limits<float>::max())));
     start = double(start) > bound ? std::nextafter(start, -std::numeric_limits<float>::infinity()) : start;
     for (int tj = j0 / T; tj <= j1 / T; ++tj)
     {
