@@ -140,32 +140,6 @@ template <class T>
 inline void Gather64(const T* data, const int dims[3], const index_t inc[3], const int base[3],
   float v[64], int idx[3][4])
 {
-  if (inc[0] == 1 && base[0] >= 1 && base[1] >= 1 && base[2] >= 1 && base[0] + 2 < dims[0] &&
-    base[1] + 2 < dims[1] && base[2] + 2 < dims[2])
-  {
-    // Inside the grid with contiguous rows (the rule): no clamping, rows of 4 in a row.
-    for (int a = 0; a < 3; ++a)
-    {
-      for (int i = 0; i < 4; ++i)
-      {
-        idx[a][i] = base[a] - 1 + i;
-      }
-    }
-    const T* corner = data + (base[0] - 1) + (base[1] - 1) * inc[1] + (base[2] - 1) * inc[2];
-    for (int k = 0; k < 4; ++k)
-    {
-      for (int j = 0; j < 4; ++j)
-      {
-        const T* row = corner + k * inc[2] + j * inc[1];
-        float* out = v + 16 * k + 4 * j;
-        for (int i = 0; i < 4; ++i)
-        {
-          out[i] = float(row[i]);
-        }
-      }
-    }
-    return;
-  }
   index_t off[3][4];
   for (int a = 0; a < 3; ++a)
   {
@@ -175,12 +149,23 @@ inline void Gather64(const T* data, const int dims[3], const index_t inc[3], con
       off[a][i] = idx[a][i] * inc[a];
     }
   }
+  // Away from the grid's x ends with contiguous rows (the rule): rows of 4 in a row.
+  const bool contiguous = inc[0] == 1 && idx[0][0] + 3 == idx[0][3];
   int n = 0;
   for (int k = 0; k < 4; ++k)
   {
     for (int j = 0; j < 4; ++j)
     {
       const index_t oz = off[2][k] + off[1][j];
+      if (contiguous)
+      {
+        const T* row = data + oz + idx[0][0];
+        for (int i = 0; i < 4; ++i)
+        {
+          v[n++] = float(row[i]);
+        }
+        continue;
+      }
       for (int i = 0; i < 4; ++i)
       {
         v[n++] = float(data[oz + off[0][i]]);

@@ -171,8 +171,9 @@ private:
     s.AnyObject = any != 0;
   }
 
-  /// Interpolated gray value of volume v at an arbitrary point.
-  float GrayAt(int v, const Cell& c, Statistics& st) const
+  /// Interpolated gray value of volume v at an arbitrary point. `corners` (trilinear only, may
+  /// be null) receives the cell's 8 corner values.
+  float GrayAt(int v, const Cell& c, Statistics& st, float* corners = nullptr) const
   {
     ++st.Interpolations;
     const Frame& f = this->RC.F;
@@ -183,7 +184,8 @@ private:
       Gather64(this->Gray[v], f.Gray[v].Dims, f.Gray[v].Inc, c.Base, block, idx);
       return BSpline(block, c.Frac, nullptr);
     }
-    float corner[8];
+    float local[8];
+    float* corner = corners ? corners : local;
     Gather8(this->Gray[v], this->GraySteps[v], this->GraySteps[v].Offset(c.Base), corner);
     return Trilinear(corner, c.Frac);
   }
@@ -196,17 +198,8 @@ private:
     if (!(s.GrayMask & (1u << v)))
     {
       StageScope<Clock> scope(clock, StageInterpolation);
-      if (this->Ft.BSpline)
-      {
-        s.Value[v] = this->GrayAt(v, s.C, st);
-      }
-      else
-      {
-        ++st.Interpolations;
-        Gather8(this->Gray[v], this->GraySteps[v], this->GraySteps[v].Offset(s.C.Base), s.Corners);
-        s.CornerVolume = v;
-        s.Value[v] = Trilinear(s.Corners, s.C.Frac);
-      }
+      s.Value[v] = this->GrayAt(v, s.C, st, this->Ft.BSpline ? nullptr : s.Corners);
+      s.CornerVolume = this->Ft.BSpline ? -1 : v;
       s.GrayMask |= 1u << v;
     }
     return s.Value[v];
@@ -822,14 +815,13 @@ private:
           return q.CornerVolume == volume && q.C.Base[0] == c.Base[0] && q.C.Base[1] == c.Base[1] &&
             q.C.Base[2] == c.Base[2];
         };
-        ++st.Interpolations;
-        if (same(prev) || same(cur))
+        const float* known = same(prev) ? prev.Corners : (same(cur) ? cur.Corners : nullptr);
+        if (!known)
         {
-          return sign * (Trilinear(same(prev) ? prev.Corners : cur.Corners, c.Frac) - threshold);
+          return sign * (this->GrayAt(volume, c, st) - threshold);
         }
-        float corners[8];
-        Gather8(this->Gray[volume], this->GraySteps[volume], this->GraySteps[volume].Offset(c.Base), corners);
-        return sign * (Trilinear(corners, c.Frac) - threshold);
+        ++st.Interpolations;
+        return sign * (Trilinear(known, c.Frac) - threshold);
       }
       Sample q;
       this->Locate(q, p);

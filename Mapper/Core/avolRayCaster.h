@@ -104,7 +104,7 @@ public:
   /// The ray parameter before which a ray of world direction `dir` meets no active cell.
   double FootprintStartOf(double depth, const dvec3& dir) const
   {
-    const double c = dir.x * this->FootprintNormal.x + dir.y * this->FootprintNormal.y + dir.z * this->FootprintNormal.z;
+    const double c = glm::dot(dir, this->FootprintNormal);
     return depth > 0 && c > 0 ? depth / std::min(c, 1.0) : depth;
   }
   // Some object is not classified by a gray range: manual (label indicator) or an RGB
