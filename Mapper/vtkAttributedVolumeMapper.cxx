@@ -871,9 +871,13 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
   const int tiles = tx * ty;
   const int workers = std::max(1,
     std::min(numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads(), tiles));
-  // Progress is reported, and abort checked, between batches of tile rows, on this thread.
-  const int batches = std::min(ty, 10);
+  // Progress is reported, and abort checked, between batches of tile rows, on this thread:
+  // up to 10 batches of at least 64 tiles (each batch ends when its slowest tile does; 10
+  // batches of a 512^2 frame cost 2-3 % against 4, A/B).
+  const int batches = std::max(1, std::min({ ty, 10, tiles / 64 }));
   vtkSMPThreadLocal<avol::Statistics> local;
+  // A frame starts afresh, as VTK's pipeline resets the flag before an algorithm executes.
+  m->SetAbortExecute(0);
   bool aborted = false;
   for (int b = 0; b < batches && !aborted; ++b)
   {

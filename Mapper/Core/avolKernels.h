@@ -440,7 +440,8 @@ private:
         if (leap > 0)
         {
           ++st.SkippedCells;
-          const std::int64_t next = this->LeapExit(ray, inv, cell, leap, k0);
+          const std::int64_t next = leap > 1 ? this->LeapExit(ray, inv, cell, leap, k0)
+                                             : this->WalkLeapable(ray, inv, cell, ci, k0, seg.T1, st);
           j = std::max(j, next - 1); // the loop's ++j lands on `next`
           prev = nullptr;
           continue;
@@ -600,6 +601,12 @@ private:
         t1 = std::min(t1, (double((cell[a] - leap + 1) * MacroCells::Size) - ray.Origin[a]) * inv[a]);
       }
     }
+    return this->FirstIndexAfter(t1, k0);
+  }
+
+  /// The first lattice index beyond ray parameter t1 (relative to k0).
+  std::int64_t FirstIndexAfter(double t1, std::int64_t k0) const
+  {
     // t1 is infinite when the ray never leaves the block: keep the lattice index in a range
     // where k + 1 - k0 cannot overflow (UBSan found it). A product instead of the quotient and
     // a truncating floor: an index one too far skips a sample within rounding of the exit face,
@@ -616,6 +623,59 @@ private:
     // The lattice sample exactly on an exit face belongs to the next cell, but its 2x2x2 (and
     // 4x4x4) neighbourhood lies within the margin of the block's cells: it may be leapt too.
     return std::int64_t(k) + 1 - k0;
+  }
+
+  /// From a macro-cell the ray may leap (inactive at distance 1, or active with no
+  /// classifiable interpolation cell), walks the macro-cells the ray crosses (a 3D DDA) for as
+  /// long as they are leapable the same way, and returns the first lattice index beyond them.
+  /// One step per cell instead of one located sample per cell: most leaps near a surface are
+  /// of one cell. The exit faces are those of LeapExit for a leap of 1, so every sample skipped
+  /// lies in a leapt cell (or within rounding of its face, which its margins cover). Stops at
+  /// a cell farther from the active ones (the main loop leaps its whole block) and at `tEnd`.
+  std::int64_t WalkLeapable(const Ray& ray, const dvec3& inv, int cell[3], std::size_t ci,
+    std::int64_t k0, double tEnd, Statistics& st) const
+  {
+    constexpr int S = MacroCells::Size;
+    const int* dims = this->RC.Cells.CellDims();
+    const std::ptrdiff_t stride[3] = { 1, dims[0], std::ptrdiff_t(dims[0]) * dims[1] };
+    const double inf = std::numeric_limits<double>::infinity();
+    int step[3];
+    double face[3]; // t where the ray leaves the current cell across each axis' far face
+    auto exitOf = [&](int a) {
+      if (step[a] > 0 && cell[a] + 1 < dims[a])
+      {
+        return (double((cell[a] + 1) * S) - ray.Origin[a]) * inv[a];
+      }
+      if (step[a] < 0 && cell[a] > 0)
+      {
+        return (double(cell[a] * S) - ray.Origin[a]) * inv[a];
+      }
+      return inf; // the first and last cells along an axis extend to infinity
+    };
+    for (int a = 0; a < 3; ++a)
+    {
+      step[a] = ray.Dir[a] > 0 ? 1 : (ray.Dir[a] < 0 ? -1 : 0);
+      face[a] = exitOf(a);
+    }
+    std::ptrdiff_t index = std::ptrdiff_t(ci);
+    for (;;)
+    {
+      const int a = face[0] < face[1] ? (face[0] < face[2] ? 0 : 2) : (face[1] < face[2] ? 1 : 2);
+      const double t = face[a];
+      if (!(t < tEnd))
+      {
+        return this->FirstIndexAfter(t, k0); // the rest of the segment is leapt
+      }
+      cell[a] += step[a];
+      index += step[a] * stride[a];
+      face[a] = exitOf(a);
+      const int leap = this->RC.Cells.Leap(std::size_t(index));
+      if (leap > 1 || (leap == 0 && (!this->Fine || this->CellBits(std::size_t(index), cell) != 0)))
+      {
+        return this->FirstIndexAfter(t, k0);
+      }
+      ++st.SkippedCells;
+    }
   }
 
   /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them

@@ -11,6 +11,7 @@
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCharArray.h"
 #include "vtkDoubleArray.h"
@@ -608,6 +609,77 @@ int TestAttributedVolumeMapperStability(int, char*[])
       EXPECT(images[i] == images[0], "run %zu differs from the single-threaded image", i);
     std::printf("%-48s %zu runs bit-identical (the last into a reused output image)\n", "threads 1, 2, 8, 2, 1",
       images.size());
+  }
+
+  // Progress and abort. A frame sends StartEvent, ProgressEvents rising to 1, EndEvent. An
+  // observer that sets AbortExecute at the first progress event stops the frame: RenderToImage
+  // returns 0 and leaves the output empty, without an error (the user asked for it). The next
+  // frame starts afresh (the flag is reset, as VTK's pipeline resets it) and renders the same
+  // image as before.
+  {
+    vtkNew<vtkShortArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(40, 40, 40, 13.1, gray, labels, -1000, 1000);
+    Renderer r;
+    r.Table->SetObject(1, "sphere", 0, 1000, 1, 0.8, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    r.Look(v.Image, false);
+    struct Log
+    {
+      std::vector<double> Progress;
+      int Starts = 0, Ends = 0;
+      bool Abort = false;
+      vtkAttributedVolumeMapper* Mapper = nullptr;
+    } log;
+    log.Mapper = r.Mapper;
+    vtkNew<vtkCallbackCommand> observer;
+    observer->SetClientData(&log);
+    observer->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
+      Log& l = *static_cast<Log*>(client);
+      if (event == vtkCommand::StartEvent)
+        ++l.Starts;
+      else if (event == vtkCommand::EndEvent)
+        ++l.Ends;
+      else
+      {
+        l.Progress.push_back(*static_cast<double*>(data));
+        if (l.Abort)
+          l.Mapper->SetAbortExecute(1);
+      }
+    });
+    for (unsigned long e : { vtkCommand::StartEvent, vtkCommand::ProgressEvent, vtkCommand::EndEvent })
+      r.Mapper->AddObserver(e, observer);
+    const int size = 512; // 256 tiles of 32^2: progress in 4 batches
+    auto bytesOf = [](vtkImageData* image) {
+      vtkDataArray* c = image->GetPointData()->GetArray("Color");
+      return c ? std::string(static_cast<const char*>(c->GetVoidPointer(0)), std::size_t(c->GetNumberOfValues()))
+               : std::string();
+    };
+    vtkNew<vtkImageData> full;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, full) == 1, "the full frame renders");
+    EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent (%d, %d)", log.Starts, log.Ends);
+    bool rising = log.Progress.size() >= 3 && log.Progress.back() == 1.0;
+    for (std::size_t i = 1; i < log.Progress.size(); ++i)
+      rising = rising && log.Progress[i] > log.Progress[i - 1] && log.Progress[i - 1] > 0;
+    EXPECT(rising, "%zu progress events rising to 1 (last %g)", log.Progress.size(),
+      log.Progress.empty() ? -1.0 : log.Progress.back());
+    const int errors = r.Errors->Errors;
+    const std::size_t events = log.Progress.size();
+    log = Log();
+    log.Mapper = r.Mapper;
+    log.Abort = true;
+    vtkNew<vtkImageData> stopped;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, stopped) == 0, "an aborted frame returns 0");
+    EXPECT(stopped->GetNumberOfPoints() == 0 && !stopped->GetPointData()->GetArray("Color"),
+      "an aborted frame leaves the output empty (%lld points)", static_cast<long long>(stopped->GetNumberOfPoints()));
+    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 1.0, "it stops at the first check (%zu events)",
+      log.Progress.size());
+    EXPECT(r.Errors->Errors == errors, "an abort is not an error");
+    log.Abort = false;
+    vtkNew<vtkImageData> again;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, again) == 1, "the next frame renders in full");
+    EXPECT(bytesOf(again) == bytesOf(full) && !bytesOf(full).empty(), "the next frame is the full frame's image");
+    std::printf("%-48s %zu progress events; aborted after the first\n", "progress and abort", events);
   }
 
   if (Failures)
