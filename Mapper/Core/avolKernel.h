@@ -36,6 +36,7 @@ struct Ray
   static constexpr int MaxSegments = 8;
   dvec3 WorldOrigin{ 0.0 }, WorldDir{ 0.0, 0.0, 1.0 };
   dvec3 Origin{ 0.0 }, Dir{ 0.0, 0.0, 1.0 };
+  dvec3 InvDir{ std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), 1.0 }; // 1 / Dir
   Segment Segments[MaxSegments];
   int NumberOfSegments = 0;
   bool Clipped = false; // a clipping plane or cropping changed the interval
@@ -49,8 +50,8 @@ inline dvec3 Unproject(const dmat4& m, double x, double y, double z)
 
 /// Clips [t0, t1] to the box lo <= origin + t*dir <= hi. Returns false if empty. `entryAxis`
 /// (optional) receives the axis whose slab gave t0 (-1: none).
-inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const double hi[3],
-  double& t0, double& t1, int* entryAxis = nullptr)
+inline bool ClipToBox(const dvec3& o, const dvec3& d, const dvec3& invDir, const double lo[3],
+  const double hi[3], double& t0, double& t1, int* entryAxis = nullptr)
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -62,8 +63,7 @@ inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const 
       }
       continue;
     }
-    const double inv = 1.0 / d[a]; // one division per slab
-    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    double ta = (lo[a] - o[a]) * invDir[a], tb = (hi[a] - o[a]) * invDir[a];
     if (ta > tb)
     {
       std::swap(ta, tb);
@@ -84,21 +84,21 @@ inline bool ClipToBox(const dvec3& o, const dvec3& d, const double lo[3], const 
 /// Fills the ray's segments for world parameters [t0, t1]: the index-space box [lo, hi], then
 /// the frame's clipping planes and cropping regions. `startNormal` shades a cut face at t0
 /// when nothing else bounds the start (the near plane: -view direction).
-inline void BuildSegments(const Frame& f, const double lo[3], const double hi[3], double t0,
+inline void BuildSegments(const RayCaster& rc, const double lo[3], const double hi[3], double t0,
   double t1, const vec3& startNormal, Ray& r)
 {
+  const Frame& f = rc.F;
   r.NumberOfSegments = 0;
+  r.InvDir = dvec3(1.0 / r.Dir.x, 1.0 / r.Dir.y, 1.0 / r.Dir.z);
   vec3 entry = startNormal;
   int axis = -1;
-  if (!ClipToBox(r.Origin, r.Dir, lo, hi, t0, t1, &axis))
+  if (!ClipToBox(r.Origin, r.Dir, r.InvDir, lo, hi, t0, t1, &axis))
   {
     return;
   }
   if (axis >= 0)
   {
-    // The volume's face: its world normal is the index axis' gradient direction.
-    const dvec3 n = glm::transpose(dmat3(f.WorldToIndex))[axis];
-    const dvec3 u = glm::normalize(n);
+    const dvec3& u = rc.FaceNormal[axis];
     entry = vec3(glm::dot(u, r.WorldDir) > 0 ? -u : u);
   }
   const double span0 = t0, span1 = t1;
@@ -231,20 +231,21 @@ inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const 
   const glm::dvec4 v = x * rc.RayI[0] + y * rc.RayI[1];
   r.Origin = dvec3(v + rc.RayI[2]) * wn;
   r.Dir = (dvec3(v + rc.RayI[3]) * wf - r.Origin) * invLen;
-  BuildSegments(f, lo, hi, 0.0, t1, -vec3(r.WorldDir), r);
+  BuildSegments(rc, lo, hi, 0.0, t1, -vec3(r.WorldDir), r);
   return r;
 }
 
 /// A ray from a surface point toward a light, over the world interval [0, length].
-inline Ray MakeShadowRay(const Frame& f, const double lo[3], const double hi[3], const dvec3& from,
+inline Ray MakeShadowRay(const RayCaster& rc, const double lo[3], const double hi[3], const dvec3& from,
   const dvec3& dir, double length)
 {
+  const Frame& f = rc.F;
   Ray r;
   r.WorldOrigin = from;
   r.WorldDir = dir;
   r.Origin = dvec3(f.WorldToIndex * glm::dvec4(from, 1.0));
   r.Dir = dmat3(f.WorldToIndex) * dir;
-  BuildSegments(f, lo, hi, 0.0, length, -vec3(dir), r);
+  BuildSegments(rc, lo, hi, 0.0, length, -vec3(dir), r);
   return r;
 }
 

@@ -393,7 +393,7 @@ private:
       hi[a] = lo[a] + MacroCells::Size;
     }
     double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
-    return ClipToBox(ray.Origin, ray.Dir, lo, hi, t0, t1) ? std::min(t0, t) : t;
+    return ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t;
   }
 
   /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
@@ -416,7 +416,7 @@ private:
     Sample a, b;
     Sample* prev = nullptr;
     Sample* cur = &a;
-    const dvec3 inv(1.0 / ray.Dir.x, 1.0 / ray.Dir.y, 1.0 / ray.Dir.z); // for the leaps
+    const dvec3& inv = ray.InvDir; // for the leaps
     std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
     if (start > seg.T0)
     {
@@ -790,7 +790,7 @@ private:
         continue;
       }
       ++st.ShadowRays;
-      const Ray shadow = MakeShadowRay(f, this->RC.DomainLo, this->RC.DomainHi, from, toLight,
+      const Ray shadow = MakeShadowRay(this->RC, this->RC.DomainLo, this->RC.DomainHi, from, toLight,
         std::isfinite(distance) ? distance : 1e300);
       float& transmit = visibility[l];
       auto block = [&](Sample*, Sample& cur, const Segment&) {

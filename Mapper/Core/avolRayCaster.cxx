@@ -252,6 +252,10 @@ std::string RayCaster::Prepare(const Frame& frame)
   this->RayI[3] = n2i[3] + n2i[2];
   // Gradients transform with the inverse transpose of index -> world.
   this->NormalMatrix = glm::transpose(dmat3(frame.WorldToIndex));
+  for (int a = 0; a < 3; ++a)
+  {
+    this->FaceNormal[a] = glm::normalize(this->NormalMatrix[a]);
+  }
   this->VoxelSize = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a)
   {

@@ -72,6 +72,7 @@ public:
   std::vector<std::uint16_t> Lut;    // label - Frame.Labels.Range[0] -> object index
   MacroCells Cells;
   dmat3 NormalMatrix{ 1.0 };         // index-space gradient -> world normal
+  dvec3 FaceNormal[3];               // unit world normal of the index planes x_a = const
   float Tolerance[Frame::MaxVolumes] = {};
   // An index-space gradient shorter than this is zero (rounding noise of a flat or symmetric
   // neighbourhood): 1e-5 of the volume's gray range per voxel; the indicator's is 1e-5.
