@@ -1084,11 +1084,13 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
   this->LastSampleDistance = frame.Settings.SampleDistance;
   const std::size_t pixels = std::size_t(width) * height;
-  impl.Color.assign(pixels * 4, 0);
-  impl.Depth.assign(pixels, 1.f);
-  impl.Position.assign(pixels * 3, 0.0);
-  impl.Normal.assign(pixels * 3, 0.f);
-  impl.Label.assign(pixels, 0);
+  // Resized, not cleared: the cast writes every pixel of a complete frame, and an aborted
+  // frame is neither drawn nor picked (DrawnFor stays null).
+  impl.Color.resize(pixels * 4);
+  impl.Depth.resize(pixels);
+  impl.Position.resize(pixels * 3);
+  impl.Normal.resize(pixels * 3);
+  impl.Label.resize(pixels);
   impl.DrawnFor = nullptr;
   avol::Buffers out;
   out.Color = impl.Color.data();
