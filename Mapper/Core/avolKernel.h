@@ -98,7 +98,7 @@ inline void BuildSegments(const RayCaster& rc, const double lo[3], const double 
   }
   if (axis >= 0)
   {
-    const dvec3& u = rc.FaceNormal[axis];
+    const dvec3& u = rc.FaceNormal[axis]; // the volume's face
     entry = vec3(glm::dot(u, r.WorldDir) > 0 ? -u : u);
   }
   const double span0 = t0, span1 = t1;

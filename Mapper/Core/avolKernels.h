@@ -632,6 +632,7 @@ private:
   /// of one cell. The exit faces are those of LeapExit for a leap of 1, so every sample skipped
   /// lies in a leapt cell (or within rounding of its face, which its margins cover). Stops at
   /// a cell farther from the active ones (the main loop leaps its whole block) and at `tEnd`.
+  /// `cell` (index ci) is the cell the walk starts in; it is left at the cell where it stops.
   std::int64_t WalkLeapable(const Ray& ray, const dvec3& inv, int cell[3], std::size_t ci,
     std::int64_t k0, double tEnd, Statistics& st) const
   {
