@@ -19,6 +19,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace avol
 {
@@ -151,6 +157,40 @@ inline void Gather64(const T* data, const int dims[3], const index_t inc[3], con
   }
   // Away from the grid's x ends with contiguous rows (the rule): rows of 4 in a row.
   const bool contiguous = inc[0] == 1 && idx[0][0] + 3 == idx[0][3];
+#if defined(__SSE2__)
+  // 8- and 16-bit rows: one load and one 4-wide conversion per row, exact as the scalar
+  // conversions (1.5-1.9 % of a head frame, A/B).
+  if (contiguous)
+  {
+    if constexpr (std::is_same<T, std::uint8_t>::value || std::is_same<T, std::uint16_t>::value ||
+      std::is_same<T, std::int16_t>::value)
+    {
+      const __m128i zero = _mm_setzero_si128();
+      int n = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        for (int j = 0; j < 4; ++j, n += 4)
+        {
+          const T* row = data + off[2][k] + off[1][j] + idx[0][0];
+          __m128i x;
+          if constexpr (sizeof(T) == 1)
+          {
+            std::int32_t bytes;
+            std::memcpy(&bytes, row, 4);
+            x = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(bytes), zero), zero);
+          }
+          else
+          {
+            const __m128i w = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row));
+            x = std::is_signed<T>::value ? _mm_srai_epi32(_mm_unpacklo_epi16(w, w), 16) : _mm_unpacklo_epi16(w, zero);
+          }
+          _mm_storeu_ps(v + n, _mm_cvtepi32_ps(x));
+        }
+      }
+      return;
+    }
+  }
+#endif
   int n = 0;
   for (int k = 0; k < 4; ++k)
   {

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <type_traits>
+#include <vector>
 
 using namespace avol;
 using avol::test::Image;
@@ -67,6 +70,50 @@ TYPED_TEST(LinearField, TrilinearBSplineAndGradientsAreExact)
     EXPECT_NEAR(cd.x, b, 1e-4);
     EXPECT_NEAR(cd.y, c, 1e-4);
     EXPECT_NEAR(cd.z, d, 1e-4);
+  }
+}
+
+TYPED_TEST(LinearField, Gather64ReadsTheClampedBlockOverTheWholeRange)
+{
+  // Values over the type's whole range (the vector path widens 8- and 16-bit rows, signed and
+  // unsigned), at every base voxel: the grid's ends clamp the block (rows not contiguous).
+  const int dims[3] = { 7, 6, 5 };
+  const index_t inc[3] = { 1, dims[0], index_t(dims[0]) * dims[1] };
+  std::vector<TypeParam> data(std::size_t(dims[0]) * dims[1] * dims[2]);
+  const double lo = std::is_floating_point<TypeParam>::value ? -1e6 : double(std::numeric_limits<TypeParam>::lowest());
+  const double hi = std::is_floating_point<TypeParam>::value ? 1e6 : double(std::numeric_limits<TypeParam>::max());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(lo, hi);
+  for (TypeParam& x : data)
+  {
+    x = TypeParam(u(rng));
+  }
+  data[8] = TypeParam(lo);
+  data[9] = TypeParam(hi);
+  for (int z = 0; z < dims[2] - 1; ++z)
+  {
+    for (int y = 0; y < dims[1] - 1; ++y)
+    {
+      for (int x = 0; x < dims[0] - 1; ++x)
+      {
+        const int base[3] = { x, y, z };
+        float block[64];
+        int idx[3][4];
+        Gather64(data.data(), dims, inc, base, block, idx);
+        for (int n = 0; n < 64; ++n)
+        {
+          int v[3];
+          for (int a = 0; a < 3; ++a)
+          {
+            const int i = (a == 0 ? n : (a == 1 ? n / 4 : n / 16)) % 4;
+            v[a] = std::min(std::max(base[a] - 1 + i, 0), dims[a] - 1);
+            ASSERT_EQ(idx[a][i], v[a]);
+          }
+          ASSERT_EQ(block[n], float(data[std::size_t(v[0] + inc[1] * v[1] + inc[2] * v[2])]))
+            << "base " << x << " " << y << " " << z << ", entry " << n;
+        }
+      }
+    }
   }
 }
 
