@@ -433,10 +433,8 @@ private:
         int cell[3];
         MacroCellOf(c, cell);
         const std::size_t ci = this->RC.Cells.Index(cell);
-        int leap = this->RC.Cells.Leap(ci);
-        // An active macro-cell none of whose interpolation cells can classify is leapt too.
-        const std::uint64_t bits = leap == 0 && this->Fine ? this->CellBits(ci, cell) : ~std::uint64_t(0);
-        leap += bits == 0;
+        std::uint64_t bits;
+        const int leap = this->LeapFrom(ci, cell, bits);
         if (leap > 0)
         {
           ++st.SkippedCells;
@@ -582,24 +580,42 @@ private:
     return bits;
   }
 
+  /// How far a ray may leap from macro-cell ci: its distance to the active cells, or 1 for an
+  /// active cell none of whose interpolation cells can classify (0: its samples are taken).
+  /// `bits` receives the cell's classifiable bits (all set where they are not needed).
+  AVOL_INLINE int LeapFrom(std::size_t ci, const int cell[3], std::uint64_t& bits) const
+  {
+    const int leap = this->RC.Cells.Leap(ci);
+    bits = leap == 0 && this->Fine ? this->CellBits(ci, cell) : ~std::uint64_t(0);
+    return leap + (bits == 0);
+  }
+
+  /// Where the ray leaves, across axis a, the block of macro-cells within `leap` - 1 of
+  /// `cell`: the ray parameter of the block's far face on that axis. The first and last cells
+  /// along an axis extend to infinity (the last also holds the samples past the last base
+  /// voxel): +inf there, and on an axis the ray does not move along.
+  AVOL_INLINE double ExitFace(const Ray& ray, const dvec3& inv, const int cell[3], int leap, int a) const
+  {
+    const int* dims = this->RC.Cells.CellDims();
+    if (ray.Dir[a] > 0 && cell[a] + leap < dims[a])
+    {
+      return (double((cell[a] + leap) * MacroCells::Size) - ray.Origin[a]) * inv[a];
+    }
+    if (ray.Dir[a] < 0 && cell[a] - leap + 1 > 0)
+    {
+      return (double((cell[a] - leap + 1) * MacroCells::Size) - ray.Origin[a]) * inv[a];
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+
   /// First lattice index beyond the block of macro-cells within `leap` - 1 of `cell` (all
   /// inactive) along the ray.
   std::int64_t LeapExit(const Ray& ray, const dvec3& inv, const int cell[3], int leap, std::int64_t k0) const
   {
-    // The block's far face on each axis; the first and last cells along an axis extend to
-    // infinity (the last also holds the samples past the last base voxel).
-    const int* dims = this->RC.Cells.CellDims();
     double t1 = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a)
     {
-      if (ray.Dir[a] > 0 && cell[a] + leap < dims[a])
-      {
-        t1 = std::min(t1, (double((cell[a] + leap) * MacroCells::Size) - ray.Origin[a]) * inv[a]);
-      }
-      else if (ray.Dir[a] < 0 && cell[a] - leap + 1 > 0)
-      {
-        t1 = std::min(t1, (double((cell[a] - leap + 1) * MacroCells::Size) - ray.Origin[a]) * inv[a]);
-      }
+      t1 = std::min(t1, this->ExitFace(ray, inv, cell, leap, a));
     }
     return this->FirstIndexAfter(t1, k0);
   }
@@ -636,46 +652,33 @@ private:
   std::int64_t WalkLeapable(const Ray& ray, const dvec3& inv, int cell[3], std::size_t ci,
     std::int64_t k0, double tEnd, Statistics& st) const
   {
-    constexpr int S = MacroCells::Size;
     const int* dims = this->RC.Cells.CellDims();
     const std::ptrdiff_t stride[3] = { 1, dims[0], std::ptrdiff_t(dims[0]) * dims[1] };
-    const double inf = std::numeric_limits<double>::infinity();
-    int step[3];
-    double face[3]; // t where the ray leaves the current cell across each axis' far face
-    auto exitOf = [&](int a) {
-      if (step[a] > 0 && cell[a] + 1 < dims[a])
-      {
-        return (double((cell[a] + 1) * S) - ray.Origin[a]) * inv[a];
-      }
-      if (step[a] < 0 && cell[a] > 0)
-      {
-        return (double(cell[a] * S) - ray.Origin[a]) * inv[a];
-      }
-      return inf; // the first and last cells along an axis extend to infinity
-    };
+    double face[3]; // where the ray leaves the current cell across each axis
     for (int a = 0; a < 3; ++a)
     {
-      step[a] = ray.Dir[a] > 0 ? 1 : (ray.Dir[a] < 0 ? -1 : 0);
-      face[a] = exitOf(a);
+      face[a] = this->ExitFace(ray, inv, cell, 1, a);
     }
     std::ptrdiff_t index = std::ptrdiff_t(ci);
     for (;;)
     {
       const int a = face[0] < face[1] ? (face[0] < face[2] ? 0 : 2) : (face[1] < face[2] ? 1 : 2);
       const double t = face[a];
-      if (!(t < tEnd))
+      if (t < tEnd) // (beyond tEnd, the rest of the segment is leapt)
       {
-        return this->FirstIndexAfter(t, k0); // the rest of the segment is leapt
+        // A finite face: the neighbour across it is inside the grid.
+        const int step = ray.Dir[a] > 0 ? 1 : -1;
+        cell[a] += step;
+        index += step * stride[a];
+        face[a] = this->ExitFace(ray, inv, cell, 1, a);
+        std::uint64_t bits;
+        if (this->LeapFrom(std::size_t(index), cell, bits) == 1)
+        {
+          ++st.SkippedCells;
+          continue;
+        }
       }
-      cell[a] += step[a];
-      index += step[a] * stride[a];
-      face[a] = exitOf(a);
-      const int leap = this->RC.Cells.Leap(std::size_t(index));
-      if (leap > 1 || (leap == 0 && (!this->Fine || this->CellBits(std::size_t(index), cell) != 0)))
-      {
-        return this->FirstIndexAfter(t, k0);
-      }
-      ++st.SkippedCells;
+      return this->FirstIndexAfter(t, k0);
     }
   }
 
