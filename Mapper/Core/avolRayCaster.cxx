@@ -322,18 +322,42 @@ void RayCaster::PrepareFootprint()
   const double offset = glm::dot(n, a);
   this->FootprintNormal = n;
   const dmat4 toNdc = f.Camera.WorldToNdc * f.IndexToWorld;
+  // Both the depth and the homogeneous projection are affine in the index-space point: at a
+  // box's corner lo + (bits) * edges they are the value at lo plus the edges' increments.
+  const dvec3 depthGradient = glm::transpose(dmat3(f.IndexToWorld)) * n;
+  const double depthAtZero = glm::dot(n, dvec3(f.IndexToWorld[3])) - offset;
   // Rounding of the projection and of the bound: a pixel and half a voxel to spare.
   const double slack = 0.5 * this->VoxelSize;
   for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
   {
     double lo[3], hi[3];
     box.IndexBounds(lo, hi);
-    glm::dvec4 corner[8];
+    const dvec3 lo3(lo[0], lo[1], lo[2]), edge(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    const glm::dvec4 h0 = toNdc * glm::dvec4(lo3, 1.0);
+    const glm::dvec4 hx = toNdc[0] * edge.x, hy = toNdc[1] * edge.y, hz = toNdc[2] * edge.z;
+    const double d0 = glm::dot(depthGradient, lo3) + depthAtZero;
+    const double dx = depthGradient.x * edge.x, dy = depthGradient.y * edge.y, dz = depthGradient.z * edge.z;
+    glm::dvec4 h[8];
     double d[8], depth = inf, deepest = -inf;
     for (int k = 0; k < 8; ++k)
     {
-      corner[k] = glm::dvec4((k & 1) ? hi[0] : lo[0], (k & 2) ? hi[1] : lo[1], (k & 4) ? hi[2] : lo[2], 1.0);
-      d[k] = glm::dot(n, dvec3(f.IndexToWorld * corner[k])) - offset;
+      h[k] = h0;
+      d[k] = d0;
+      if (k & 1)
+      {
+        h[k] += hx;
+        d[k] += dx;
+      }
+      if (k & 2)
+      {
+        h[k] += hy;
+        d[k] += dy;
+      }
+      if (k & 4)
+      {
+        h[k] += hz;
+        d[k] += dz;
+      }
       depth = std::min(depth, d[k]);
       deepest = std::max(deepest, d[k]);
     }
@@ -345,16 +369,15 @@ void RayCaster::PrepareFootprint()
     // where its edges cross the plane (all in front of the eye).
     double x0 = inf, x1 = -inf, y0 = inf, y1 = -inf;
     bool whole = false; // a point not in front of the eye (or not finite): any pixel
-    auto project = [&](const glm::dvec4& p) {
-      const glm::dvec4 h = toNdc * p;
-      if (!(h.w > 1e-12 * (std::fabs(h.x) + std::fabs(h.y) + std::fabs(h.z))) || !std::isfinite(h.w) ||
-        !std::isfinite(h.x) || !std::isfinite(h.y))
+    auto project = [&](const glm::dvec4& q) {
+      if (!(q.w > 1e-12 * (std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z))) || !std::isfinite(q.w) ||
+        !std::isfinite(q.x) || !std::isfinite(q.y))
       {
         whole = true;
         return;
       }
       // Pixel i's ray goes through x_ndc = 2 (i + 0.5) / Width - 1.
-      const double px = 0.5 * (h.x / h.w + 1.0) * f.Width - 0.5, py = 0.5 * (h.y / h.w + 1.0) * f.Height - 0.5;
+      const double px = 0.5 * (q.x / q.w + 1.0) * f.Width - 0.5, py = 0.5 * (q.y / q.w + 1.0) * f.Height - 0.5;
       x0 = std::min(x0, px);
       x1 = std::max(x1, px);
       y0 = std::min(y0, py);
@@ -364,14 +387,14 @@ void RayCaster::PrepareFootprint()
     {
       if (d[k] >= 0)
       {
-        project(corner[k]);
+        project(h[k]);
       }
       for (int bit = 1; bit < 8; bit <<= 1)
       {
         const int m = k | bit;
         if (m != k && (d[k] < 0) != (d[m] < 0))
         {
-          project(corner[k] + (d[k] / (d[k] - d[m])) * (corner[m] - corner[k]));
+          project(h[k] + (d[k] / (d[k] - d[m])) * (h[m] - h[k]));
         }
       }
     }
