@@ -52,20 +52,33 @@ AVOL_INLINE Cell LocateCell(const dvec3& p, const int dims[3])
   return c;
 }
 
+/// The two halves of LocateCellInside (below): the base voxel, which is all the empty-space
+/// tests need, and the fractions, for a sample that is interpolated.
+AVOL_INLINE void LocateBaseInside(const dvec3& p, const int hi[3], int base[3])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    const int b = int(p[a] > 0 ? p[a] : 0.0);
+    base[a] = b < hi[a] ? b : hi[a];
+  }
+}
+
+AVOL_INLINE void LocateFractionsInside(const dvec3& p, Cell& c)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    const float fr = float((p[a] > 0 ? p[a] : 0.0) - c.Base[a]);
+    c.Frac[a] = fr < 1.f ? fr : 1.f;
+  }
+}
+
 /// LocateCell for a point known to be finite and inside [0, dims-1] up to rounding (the march
 /// clips its rays to that box): truncation instead of floor, fewer checks.
 AVOL_INLINE Cell LocateCellInside(const dvec3& p, const int hi[3])
 {
   Cell c;
-  for (int a = 0; a < 3; ++a)
-  {
-    const double q = p[a] > 0 ? p[a] : 0.0;
-    int b = int(q);
-    b = b < hi[a] ? b : hi[a];
-    c.Base[a] = b;
-    const float fr = float(q - b);
-    c.Frac[a] = fr < 1.f ? fr : 1.f;
-  }
+  LocateBaseInside(p, hi, c.Base);
+  LocateFractionsInside(p, c);
   return c;
 }
 

@@ -99,7 +99,7 @@ private:
     std::uint16_t Nb[8]; // object index of each corner's label
     bool AnyObject;      // some corner carries a label of the table
     std::uint16_t Class = 0;
-    bool Located = true;   // Nb and AnyObject are set (else only P and C: class 0, known)
+    bool Located = true;   // C.Frac, Nb and AnyObject are set (else only P and C.Base: class 0, known)
     unsigned GrayMask = 0; // which Value[v] are computed
     float Value[Frame::MaxVolumes];
     // The trilinear kernel's corner values of the last volume interpolated (CornerVolume, -1:
@@ -128,16 +128,26 @@ private:
 
   void Locate(Sample& s, const dvec3& p) const { this->Locate(s, p, LocateCell(p, this->Dims)); }
 
-  /// A sample known to be class 0 (no object can classify in its cell): position and cell only;
-  /// Locate fills the rest if a later sample needs it.
-  static void Defer(Sample& s, const dvec3& p, const Cell& cell)
+  /// A sample known to be class 0 (no object can classify in its cell): position and base
+  /// voxel only; Undefer fills the rest if a later sample needs it.
+  static void Defer(Sample& s, const dvec3& p, const int base[3])
   {
     s.P = p;
-    s.C = cell;
+    for (int a = 0; a < 3; ++a)
+    {
+      s.C.Base[a] = base[a];
+    }
     s.GrayMask = 0;
     s.CornerVolume = -1;
     s.Located = false;
     s.Class = 0;
+  }
+
+  /// Completes a deferred sample: the fractions of its cell (LocateCellInside's), its labels.
+  void Undefer(Sample& s) const
+  {
+    LocateFractionsInside(s.P, s.C);
+    this->Locate(s, s.P, s.C);
   }
 
   /// `uniform`: the label of every voxel around the cell (a uniform macro-cell's, as a label
@@ -417,6 +427,7 @@ private:
     Sample* prev = nullptr;
     Sample* cur = &a;
     const dvec3& inv = ray.InvDir; // for the leaps
+    HeldCell here; // the macro-cell of the last sample taken
     std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
     if (start > seg.T0)
     {
@@ -426,24 +437,30 @@ private:
     {
       const double t = this->SampleT(j, k0, seg.T0, jEnd, seg.T1);
       const dvec3 p = ray.Origin + t * ray.Dir;
-      const Cell c = LocateCellInside(p, this->CellHi);
+      Cell c; // the base voxel now, the fractions once the sample is taken
+      LocateBaseInside(p, this->CellHi, c.Base);
       std::uint32_t uniform = MacroCells::Mixed; // the macro-cell's one label, if it has one
       if (this->Skipping)
       {
         int cell[3];
         MacroCellOf(c, cell);
         const std::size_t ci = this->RC.Cells.Index(cell);
-        std::uint64_t bits;
-        const int leap = this->LeapFrom(ci, cell, bits);
-        if (leap > 0)
+        if (ci != here.Index)
         {
-          ++st.SkippedCells;
-          const std::int64_t next = leap > 1 ? this->LeapExit(ray, inv, cell, leap, k0)
-                                             : this->WalkLeapable(ray, inv, cell, ci, k0, seg.T1, st);
-          j = std::max(j, next - 1); // the loop's ++j lands on `next`
-          prev = nullptr;
-          continue;
+          std::uint64_t bits;
+          const int leap = this->LeapFrom(ci, cell, bits);
+          if (leap > 0)
+          {
+            ++st.SkippedCells;
+            const std::int64_t next = leap > 1 ? this->LeapExit(ray, inv, cell, leap, k0)
+                                               : this->WalkLeapable(ray, inv, cell, ci, k0, seg.T1, st);
+            j = std::max(j, next - 1); // the loop's ++j lands on `next`
+            prev = nullptr;
+            continue;
+          }
+          here = HeldCell{ ci, bits, this->RC.Cells.UniformLabel(ci) };
         }
+        const std::uint64_t bits = here.Bits;
         if (!prev && j >= 0)
         {
           prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
@@ -452,7 +469,7 @@ private:
         {
           // No object can classify in this interpolation cell: the sample is class 0, exactly;
           // it is located only if the next sample needs it (rule 1, the surface between them).
-          Defer(*cur, p, c);
+          Defer(*cur, p, c.Base);
           ++st.EmptySamples;
           prev = cur;
           cur = cur == &a ? &b : &a;
@@ -460,10 +477,11 @@ private:
         }
         if (prev && !prev->Located)
         {
-          this->Locate(*prev, prev->P, prev->C);
+          this->Undefer(*prev);
         }
-        uniform = this->RC.Cells.UniformLabel(ci);
+        uniform = here.Uniform;
       }
+      LocateFractionsInside(p, c);
       ++st.Samples;
       std::uint16_t o;
       {
@@ -483,6 +501,15 @@ private:
     }
     return false;
   }
+
+  /// An active macro-cell the march samples in, with what the samples need of it: a ray
+  /// crosses a cell in about 2 Size / Dt samples.
+  struct HeldCell
+  {
+    std::size_t Index = std::numeric_limits<std::size_t>::max();
+    std::uint64_t Bits = 0;
+    std::uint32_t Uniform = MacroCells::Mixed;
+  };
 
   /// The classifiable bits of macro-cell `cell` (index ci), see MacroCells::CellBits.
   std::uint64_t CellBits(std::size_t ci, const int cell[3]) const
@@ -699,7 +726,7 @@ private:
     if (this->Fine && !this->Classifiable(qcell, qc))
     {
       // Sample j-1 is class 0 whatever j-2 was: no need to re-create j-2.
-      Defer(*p1, q, qc);
+      Defer(*p1, q, qc.Base);
       return p1;
     }
     if (j - 2 >= -1)
