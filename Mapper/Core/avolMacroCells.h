@@ -81,16 +81,13 @@ public:
   /// use after each Activate. Safe from any number of threads: a cell two threads reach at
   /// once is computed twice, to the same bits.
   template <class Compute>
-  std::uint64_t CellBits(std::size_t index, Compute&& compute) const
+  AVOL_INLINE std::uint64_t CellBits(std::size_t index, Compute&& compute) const
   {
     if (this->Ready[index].load(std::memory_order_acquire))
     {
       return this->Words[index].load(std::memory_order_relaxed);
     }
-    const std::uint64_t bits = compute();
-    this->Words[index].store(bits, std::memory_order_relaxed);
-    this->Ready[index].store(1, std::memory_order_release);
-    return bits;
+    return this->StoreCellBits(index, compute);
   }
   /// A box of cells, [Lo, Hi] inclusive, in cell coordinates.
   struct Box
@@ -120,6 +117,19 @@ public:
   std::size_t MemorySize() const;
 
 private:
+  /// CellBits' first use of a cell, out of the march's loops.
+  template <class Compute>
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  std::uint64_t StoreCellBits(std::size_t index, Compute& compute) const
+  {
+    const std::uint64_t bits = compute();
+    this->Words[index].store(bits, std::memory_order_relaxed);
+    this->Ready[index].store(1, std::memory_order_release);
+    return bits;
+  }
+
   void ComputeLeaps();
   void ComputeBoxes();
   void ResetCellBits();
