@@ -434,7 +434,9 @@ struct PixelResult
       this->Position = p;
       this->Normal = n;
       this->Label = o.Label;
-      this->Depth = WindowDepth(rc.F, p);
+      // Below 1, which is the background's depth, even on the far plane: a depth < 1 tells a
+      // hit (the oracle relies on it).
+      this->Depth = std::min(WindowDepth(rc.F, p), std::nextafter(1.f, 0.f));
     }
     return this->Alpha >= 0.995f;
   }

@@ -379,8 +379,8 @@ private:
     clock.Flush(st);
   }
 
-  /// The oracle's start of a ray (Frame::OraclePosition): where it enters the macro-cell of
-  /// its known first hit; +inf for a ray that found none; -inf without an oracle.
+  /// The oracle's start of a ray (Frame::OraclePosition): a sample before it enters the
+  /// macro-cell of its known first hit; +inf for a ray that found none; -inf without an oracle.
   double OracleStart(const Ray& ray, std::size_t pixel) const
   {
     const Frame& f = this->RC.F;
@@ -403,13 +403,17 @@ private:
       hi[a] = lo[a] + MacroCells::Size;
     }
     double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
-    return ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t;
+    // A sample earlier: t went through world coordinates and may lie a rounding beyond the
+    // sample inside the object (an unbracketed root's hit is that sample itself), which the
+    // march must take with the one before it.
+    return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t) - this->Dt;
   }
 
   /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
   /// starts (prev: the sample before, null at the segment's start) and returns true to stop.
   /// Returns true if the visitor stopped the ray. `start` (the oracle): the march begins at
-  /// the first lattice sample at or after it, as after a leap.
+  /// the first lattice sample at or after it, as after a leap, unless that is within a sample
+  /// of the segment's start (whose first sample may be a cut face).
   template <class Visitor, class Clock>
   bool MarchSegment(const Ray& ray, const Segment& seg, Visitor& onSurface, Clock& clock,
     Statistics& st, double start = -std::numeric_limits<double>::infinity()) const
@@ -429,7 +433,7 @@ private:
     const dvec3& inv = ray.InvDir; // for the leaps
     HeldCell here; // the macro-cell of the last sample taken
     std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
-    if (start > seg.T0)
+    if (start > seg.T0 + this->Dt)
     {
       j = std::min(std::int64_t(std::ceil(start / this->Dt)) - k0, jEnd + 1) - 1;
     }

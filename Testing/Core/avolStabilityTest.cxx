@@ -1577,6 +1577,105 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   EXPECT_GT(hits, 20000u);
 }
 
+TEST(Randomized, OracleNeverChangesAnImage)
+{
+  // The oracle of the performance benchmark (every ray starts a sample before the macro-cell
+  // of its first hit in the same view) must not change the image. Hard cases: hits that are a
+  // sample itself (unbracketed roots, which the linear and bisection locators keep at the
+  // sample), whose ray parameter comes back through world coordinates far from the origin;
+  // cut faces where the near plane or a clipping plane starts a segment inside an object; hits
+  // on the far plane (window depth 1, the background's); rays ended by opaque geometry.
+  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
+  const int iterations = it ? std::max(1, std::atoi(it)) : 150;
+  std::mt19937_64 rng(1729);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  std::uint64_t hits = 0, oracleSamples = 0, fullSamples = 0;
+  for (int iter = 0; iter < iterations; ++iter)
+  {
+    const int n[3] = { 8 + pick(33), 8 + pick(33), 8 + pick(33) };
+    const ScalarType types[] = { ScalarType::UInt8, ScalarType::Float32, ScalarType::UInt16, ScalarType::Int16 };
+    dmat4 i2w = glm::rotate(dmat4(1.0), 6.3 * u(rng), glm::normalize(dvec3(u(rng), u(rng), u(rng)) + 0.01));
+    const double far = pick(3) == 0 ? 1e4 : 10.0;
+    i2w = glm::translate(dmat4(1.0), far * dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5)) * i2w *
+      glm::scale(dmat4(1.0), dvec3(0.4 + u(rng), 0.4 + u(rng), 0.4 + u(rng)));
+    Data d(n[0], n[1], n[2], types[pick(4)], LabelType::UInt8, i2w);
+    std::vector<dvec3> c(2 + pick(4));
+    std::vector<double> r(c.size());
+    for (std::size_t b = 0; b < c.size(); ++b)
+    {
+      c[b] = dvec3(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]);
+      r[b] = 2 + 8 * u(rng);
+    }
+    d.FillIndex(
+      [&](int i, int j, int k) {
+        double g = 20;
+        for (std::size_t b = 0; b < c.size(); ++b)
+          { const dvec3 q = dvec3(i, j, k) - c[b]; g += 200 * std::exp(-glm::dot(q, q) / (r[b] * r[b])); }
+        return std::min(g, 250.0);
+      },
+      [&](int i, int j, int k) -> std::int64_t {
+        for (std::size_t b = 0; b < c.size(); ++b)
+          if (glm::length(dvec3(i, j, k) - c[b]) < 1.2 * r[b])
+            return 1 + int(b % 3);
+        return 0;
+      });
+    Frame f = d.MakeFrame();
+    for (int label = 0; label <= 3; ++label)
+    {
+      ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, 40 + 100 * u(rng), 1e9);
+      o.Opacity = u(rng) < 0.7 ? 1.f : float(0.3 + 0.5 * u(rng));
+      o.Visible = u(rng) < 0.85;
+      f.Objects.push_back(o);
+    }
+    double voxel = 1e300;
+    for (int a = 0; a < 3; ++a)
+      voxel = std::min(voxel, glm::length(dvec3(i2w[a])));
+    f.Settings.SampleDistance = (0.2 + 0.9 * u(rng)) * voxel;
+    f.Settings.Locator = pick(2) ? SurfaceLocator::Bisection : SurfaceLocator::Linear;
+    f.Settings.Kernel = pick(4) ? Reconstruction::Trilinear : Reconstruction::CubicBSpline;
+    const dvec3 centre = d.World(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
+    double radius = 0;
+    for (int a = 0; a < 3; ++a)
+      radius = std::max(radius, 0.5 * n[a] * glm::length(dvec3(i2w[a])));
+    const dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    // Near and far planes through the volume, or around it; the eye inside it or outside.
+    const double nearD = pick(2) ? 0.2 * radius * u(rng) : (1.0 + u(rng)) * radius;
+    const double farD = pick(3) ? 6 * radius : (2.0 + u(rng)) * radius;
+    if (pick(2))
+      Parallel(f, centre - 2.0 * radius * dir, centre, 0.8 * radius, 0.8 * radius, 48, 40, nearD, farD);
+    else
+      Perspective(f, centre - (pick(3) ? 2.5 : 0.3) * radius * dir, centre, 50, std::max(nearD, 1e-3 * radius), farD, 48, 40);
+    std::vector<float> geometry;
+    if (pick(4) == 0)
+    {
+      geometry.resize(std::size_t(f.Width) * f.Height);
+      for (float& z : geometry)
+        z = float(0.3 + 0.7 * u(rng));
+      f.DepthLimit = geometry.data();
+    }
+    if (pick(4) == 0)
+    {
+      const dvec3 nrm = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+      f.ClippingPlanes.push_back(ClipPlane{ nrm, -glm::dot(nrm, centre) + 0.3 * radius * (u(rng) - 0.5) });
+    }
+    SCOPED_TRACE("scene " + std::to_string(iter));
+    RayCaster rc;
+    const Image full = PrepareAndCast(rc, f);
+    f.OraclePosition = full.Position.data();
+    f.OracleDepth = full.Depth.data();
+    const Image oracle = PrepareAndCast(rc, f);
+    ExpectBitIdentical(oracle, full, "the oracle changes nothing");
+    hits += full.Stats.Hits;
+    fullSamples += full.Stats.Samples + full.Stats.EmptySamples;
+    oracleSamples += oracle.Stats.Samples + oracle.Stats.EmptySamples;
+  }
+  std::printf("%llu hits; samples %llu with the oracle, %llu without\n", (unsigned long long)hits,
+    (unsigned long long)oracleSamples, (unsigned long long)fullSamples);
+  EXPECT_GT(hits, 20000u);
+  EXPECT_LT(oracleSamples, fullSamples);
+}
+
 // =============================================================================================
 // Bounds of every loop.
 
