@@ -17,6 +17,14 @@
 #else
 #define AVOL_INLINE inline
 #endif
+/// For a rare path kept out of a hot loop (the loop's registers stay its own).
+#if defined(__GNUC__)
+#define AVOL_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define AVOL_NOINLINE __declspec(noinline)
+#else
+#define AVOL_NOINLINE
+#endif
 
 namespace avol
 {

@@ -53,21 +53,28 @@ AVOL_INLINE Cell LocateCell(const dvec3& p, const int dims[3])
 }
 
 /// The two halves of LocateCellInside (below): the base voxel, which is all the empty-space
-/// tests need, and the fractions, for a sample that is interpolated.
+/// tests need, and the fractions, for a sample that is interpolated. Both see p clamped below
+/// at 0 (rounding may put a clipped ray's point a little outside).
+AVOL_INLINE double ClampedInside(double x)
+{
+  return x > 0 ? x : 0.0;
+}
+
 AVOL_INLINE void LocateBaseInside(const dvec3& p, const int hi[3], int base[3])
 {
   for (int a = 0; a < 3; ++a)
   {
-    const int b = int(p[a] > 0 ? p[a] : 0.0);
+    const int b = int(ClampedInside(p[a]));
     base[a] = b < hi[a] ? b : hi[a];
   }
 }
 
+/// c.Base must be LocateBaseInside's for the same p: the fractions are relative to it.
 AVOL_INLINE void LocateFractionsInside(const dvec3& p, Cell& c)
 {
   for (int a = 0; a < 3; ++a)
   {
-    const float fr = float((p[a] > 0 ? p[a] : 0.0) - c.Base[a]);
+    const float fr = float(ClampedInside(p[a]) - c.Base[a]);
     c.Frac[a] = fr < 1.f ? fr : 1.f;
   }
 }

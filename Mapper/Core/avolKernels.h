@@ -409,6 +409,15 @@ private:
     return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t) - this->Dt;
   }
 
+  /// An active macro-cell the march samples in, with what its samples need of it (read once
+  /// per cell, not once per sample: a ray takes several samples in a cell of Size^3 voxels).
+  struct HeldCell
+  {
+    std::size_t Index = std::numeric_limits<std::size_t>::max();
+    std::uint64_t Bits = 0;
+    std::uint32_t Uniform = MacroCells::Mixed;
+  };
+
   /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
   /// starts (prev: the sample before, null at the segment's start) and returns true to stop.
   /// Returns true if the visitor stopped the ray. `start` (the oracle): the march begins at
@@ -431,7 +440,7 @@ private:
     Sample* prev = nullptr;
     Sample* cur = &a;
     const dvec3& inv = ray.InvDir; // for the leaps
-    HeldCell here; // the macro-cell of the last sample taken
+    HeldCell here; // the last macro-cell sampled without a leap: its bits and uniform label
     std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
     if (start > seg.T0 + this->Dt)
     {
@@ -505,15 +514,6 @@ private:
     }
     return false;
   }
-
-  /// An active macro-cell the march samples in, with what the samples need of it: a ray
-  /// crosses a cell in about 2 Size / Dt samples.
-  struct HeldCell
-  {
-    std::size_t Index = std::numeric_limits<std::size_t>::max();
-    std::uint64_t Bits = 0;
-    std::uint32_t Uniform = MacroCells::Mixed;
-  };
 
   /// The classifiable bits of macro-cell `cell` (index ci), see MacroCells::CellBits.
   std::uint64_t CellBits(std::size_t ci, const int cell[3]) const

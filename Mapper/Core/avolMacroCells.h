@@ -119,10 +119,7 @@ public:
 private:
   /// CellBits' first use of a cell, out of the march's loops.
   template <class Compute>
-#if defined(__GNUC__)
-  __attribute__((noinline))
-#endif
-  std::uint64_t StoreCellBits(std::size_t index, Compute& compute) const
+  AVOL_NOINLINE std::uint64_t StoreCellBits(std::size_t index, Compute& compute) const
   {
     const std::uint64_t bits = compute();
     this->Words[index].store(bits, std::memory_order_relaxed);
