@@ -334,8 +334,8 @@ public:
 
   /**
    * Benchmark aid, the *oracle* of empty-space skipping: an image RenderToImage made earlier
-   * of the same view and size. RenderToImage then starts every ray where it enters the
-   * macro-cell of the surface that image shows at its pixel, and casts no ray where it shows
+   * of the same view and size. RenderToImage then starts every ray a sample before it enters
+   * the macro-cell of the surface that image shows at its pixel, and casts no ray where it shows
    * none. The time of such a frame bounds what better skipping could still win; its image is
    * the same as without the oracle for the same view (and meaningless for another). Null (the
    * default) turns it off; Render ignores it.

@@ -218,7 +218,8 @@ struct Frame
   const float* DepthLimit = nullptr;
   /// Benchmark aid (the oracle of empty-space skipping): per pixel, the world position and the
   /// window depth (1: none) of the first surface a previous frame of the same view found. Each
-  /// ray then starts at the macro-cell of that point (rays that found none are not cast), which
+  /// ray then starts a sample before the macro-cell of that point (rays that found none are not
+  /// cast), which
   /// bounds what better skipping could still win; the image is the same for the same view.
   const double* OraclePosition = nullptr;
   const float* OracleDepth = nullptr;
