@@ -358,6 +358,13 @@ void SingleRay(Frame& f, dvec3 origin, dvec3 dir, double length)
 // =============================================================================================
 // Rendering under a watchdog, and the checks every image must pass.
 
+/// Scenes of a randomized test: AVOL_STRESS_ITERATIONS, or `fallback`.
+int StressIterations(int fallback)
+{
+  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
+  return it ? std::max(1, std::atoi(it)) : fallback;
+}
+
 double WatchdogSeconds()
 {
   const char* s = std::getenv("AVOL_WATCHDOG_SECONDS");
@@ -1493,8 +1500,7 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   // (leaps over inactive macro-cells, uniform-label cells, cells where nothing can classify)
   // equals the image without it, bit for bit. Transparency makes rays cross many boundaries,
   // where the previous sample's class (rule 2) and values (rule 1) matter.
-  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
-  const int iterations = it ? std::max(1, std::atoi(it)) : 60;
+  const int iterations = StressIterations(60);
   std::mt19937_64 rng(4711);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto pick = [&](int n) { return int(u(rng) * n) % n; };
@@ -1585,8 +1591,7 @@ TEST(Randomized, OracleNeverChangesAnImage)
   // sample), whose ray parameter comes back through world coordinates far from the origin;
   // cut faces where the near plane or a clipping plane starts a segment inside an object; hits
   // on the far plane (window depth 1, the background's); rays ended by opaque geometry.
-  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
-  const int iterations = it ? std::max(1, std::atoi(it)) : 150;
+  const int iterations = StressIterations(150);
   std::mt19937_64 rng(1729);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto pick = [&](int n) { return int(u(rng) * n) % n; };
@@ -1853,9 +1858,8 @@ TEST(AcrossRuns, NoPoppingWhenTheCameraMovesByAThousandthOfAVoxel)
 
 TEST(Randomized, EveryImageIsFiniteAndOnTheSphere)
 {
-  const char* it = std::getenv("AVOL_STRESS_ITERATIONS");
   const char* sd = std::getenv("AVOL_STRESS_SEED");
-  const int iterations = it ? std::max(1, std::atoi(it)) : 40;
+  const int iterations = StressIterations(40);
   std::mt19937_64 rng(sd ? std::strtoull(sd, nullptr, 10) : 1216);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
