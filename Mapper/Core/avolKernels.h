@@ -404,8 +404,8 @@ private:
     }
     double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
     // A sample earlier: t went through world coordinates and may lie a rounding beyond the
-    // sample inside the object (an unbracketed root's hit is that sample itself), which the
-    // march must take with the one before it.
+    // sample inside the object (an unbracketed root's hit is that sample itself, a cut face's
+    // is the segment's start), which the march must take as it would without the oracle.
     return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t) - this->Dt;
   }
 
@@ -421,8 +421,7 @@ private:
   /// Marches one segment; `onSurface(prev, cur, segment)` is called where a drawn object
   /// starts (prev: the sample before, null at the segment's start) and returns true to stop.
   /// Returns true if the visitor stopped the ray. `start` (the oracle): the march begins at
-  /// the first lattice sample at or after it, as after a leap, unless that is within a sample
-  /// of the segment's start (whose first sample may be a cut face).
+  /// the first lattice sample at or after it, as after a leap.
   template <class Visitor, class Clock>
   bool MarchSegment(const Ray& ray, const Segment& seg, Visitor& onSurface, Clock& clock,
     Statistics& st, double start = -std::numeric_limits<double>::infinity()) const
@@ -442,7 +441,7 @@ private:
     const dvec3& inv = ray.InvDir; // for the leaps
     HeldCell here; // the last macro-cell sampled without a leap: its bits and uniform label
     std::int64_t j = -2; // the loop's ++j starts at -1, or at the oracle's lattice sample
-    if (start > seg.T0 + this->Dt)
+    if (start > seg.T0)
     {
       j = std::min(std::int64_t(std::ceil(start / this->Dt)) - k0, jEnd + 1) - 1;
     }

@@ -332,31 +332,29 @@ void RayCaster::PrepareFootprint()
   {
     double lo[3], hi[3];
     box.IndexBounds(lo, hi);
-    const dvec3 lo3(lo[0], lo[1], lo[2]), edge(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    const dvec3 lo3(lo[0], lo[1], lo[2]);
     const glm::dvec4 h0 = toNdc * glm::dvec4(lo3, 1.0);
-    const glm::dvec4 hx = toNdc[0] * edge.x, hy = toNdc[1] * edge.y, hz = toNdc[2] * edge.z;
     const double d0 = glm::dot(depthGradient, lo3) + depthAtZero;
-    const double dx = depthGradient.x * edge.x, dy = depthGradient.y * edge.y, dz = depthGradient.z * edge.z;
+    glm::dvec4 hStep[3]; // along each edge of the box
+    double dStep[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      hStep[a] = toNdc[a] * (hi[a] - lo[a]);
+      dStep[a] = depthGradient[a] * (hi[a] - lo[a]);
+    }
     glm::dvec4 h[8];
     double d[8], depth = inf, deepest = -inf;
     for (int k = 0; k < 8; ++k)
     {
       h[k] = h0;
       d[k] = d0;
-      if (k & 1)
+      for (int a = 0; a < 3; ++a)
       {
-        h[k] += hx;
-        d[k] += dx;
-      }
-      if (k & 2)
-      {
-        h[k] += hy;
-        d[k] += dy;
-      }
-      if (k & 4)
-      {
-        h[k] += hz;
-        d[k] += dz;
+        if (k & (1 << a))
+        {
+          h[k] += hStep[a];
+          d[k] += dStep[a];
+        }
       }
       depth = std::min(depth, d[k]);
       deepest = std::max(deepest, d[k]);
@@ -389,12 +387,12 @@ void RayCaster::PrepareFootprint()
       {
         project(h[k]);
       }
-      for (int bit = 1; bit < 8; bit <<= 1)
+      for (int a = 0; a < 3; ++a)
       {
-        const int m = k | bit;
+        const int m = k | (1 << a); // the corner across the edge along a
         if (m != k && (d[k] < 0) != (d[m] < 0))
         {
-          project(h[k] + (d[k] / (d[k] - d[m])) * (h[m] - h[k]));
+          project(h[k] - (d[k] / dStep[a]) * hStep[a]);
         }
       }
     }
