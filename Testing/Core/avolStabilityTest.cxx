@@ -1588,7 +1588,8 @@ TEST(Randomized, OracleNeverChangesAnImage)
   // The oracle of the performance benchmark (every ray starts a sample before the macro-cell
   // of its first hit in the same view) must not change the image. Hard cases: hits that are a
   // sample itself (unbracketed roots, which the linear and bisection locators keep at the
-  // sample), whose ray parameter comes back through world coordinates far from the origin;
+  // sample, and every hit of the None locator), whose ray parameter comes back through world
+  // coordinates, far from the origin too;
   // cut faces where the near plane or a clipping plane starts a segment inside an object; hits
   // on the far plane (window depth 1, the background's); rays ended by opaque geometry.
   const int iterations = StressIterations(150);
@@ -1598,7 +1599,14 @@ TEST(Randomized, OracleNeverChangesAnImage)
   std::uint64_t hits = 0, oracleSamples = 0, fullSamples = 0;
   for (int iter = 0; iter < iterations; ++iter)
   {
-    const int n[3] = { 8 + pick(33), 8 + pick(33), 8 + pick(33) };
+    int n[3] = { 8 + pick(33), 8 + pick(33), 8 + pick(33) };
+    if (pick(5) == 0)
+    {
+      // A single-sample axis: its domain is [-0.5, 0.5], wider than its macro-cells, so a ray
+      // entering through that face inside an object starts with a cut face the cell's entry
+      // comes after.
+      n[pick(3)] = 1;
+    }
     const ScalarType types[] = { ScalarType::UInt8, ScalarType::Float32, ScalarType::UInt16, ScalarType::Int16 };
     dmat4 i2w = glm::rotate(dmat4(1.0), 6.3 * u(rng), glm::normalize(dvec3(u(rng), u(rng), u(rng)) + 0.01));
     const double far = pick(3) == 0 ? 1e4 : 10.0;
@@ -1637,7 +1645,11 @@ TEST(Randomized, OracleNeverChangesAnImage)
     for (int a = 0; a < 3; ++a)
       voxel = std::min(voxel, glm::length(dvec3(i2w[a])));
     f.Settings.SampleDistance = (0.2 + 0.9 * u(rng)) * voxel;
-    f.Settings.Locator = pick(2) ? SurfaceLocator::Bisection : SurfaceLocator::Linear;
+    // Every locator: with None every hit is a sample itself, the case a rounding of the hit's
+    // ray parameter beyond that sample would break.
+    const SurfaceLocator locators[] = { SurfaceLocator::None, SurfaceLocator::Linear,
+      SurfaceLocator::Bisection, SurfaceLocator::Illinois };
+    f.Settings.Locator = locators[pick(4)];
     f.Settings.Kernel = pick(4) ? Reconstruction::Trilinear : Reconstruction::CubicBSpline;
     const dvec3 centre = d.World(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
     double radius = 0;
