@@ -13,6 +13,9 @@
 //     mapper's automatic image sample distance): frame time and the image sample distance used.
 //  6. Memory: peak resident set size of the process after the head frames, and the size of
 //     the input arrays.
+//  7. Where the head frame's time goes: the frame with one feature switched to a cheaper (or
+//     dearer) choice, interleaved view by view with the default frame, and the frame's work
+//     counted (rays, samples, hits, refinement steps) with and without the oracle.
 //
 //   attributedvolume-performance-benchmark [--frames N] [--smoke]
 #include "vtkAnalyticPhantomSource.h"
@@ -229,6 +232,91 @@ int main(int argc, char* argv[])
       same ? "identical" : "DIFFERENT");
     if (!same)
       return 1;
+  }
+  // 7. Where the time goes: what each of the frame's choices costs, against the default frame
+  //    (bisection 1e-3, B-spline gradient, trilinear gray values, empty-space skipping) in
+  //    the same views, and the work of the default and the oracle frame.
+  {
+    vtkAttributedVolumeMapper* m = ours.Mapper;
+    struct Variant
+    {
+      Variant(const char* name, void (*apply)(vtkAttributedVolumeMapper*))
+        : Name(name)
+        , Apply(apply)
+      {
+      }
+      const char* Name;
+      void (*Apply)(vtkAttributedVolumeMapper*);
+      std::vector<double> Ratio;
+      double Hits = 0, Samples = 0, Steps = 0;
+    };
+    std::vector<Variant> variants = {
+      { "surface at the first sample inside (no location)", [](vtkAttributedVolumeMapper* x) { x->SetSurfaceLocatorToNone(); } },
+      { "linear location (the paper's)", [](vtkAttributedVolumeMapper* x) { x->SetSurfaceLocatorToLinear(); } },
+      { "Illinois location, 1e-3", [](vtkAttributedVolumeMapper* x) { x->SetSurfaceLocatorToIllinois(); } },
+      { "gradient of the trilinear interpolant", [](vtkAttributedVolumeMapper* x) { x->SetGradientMethod(vtkAttributedVolumeMapper::GRADIENT_ANALYTIC); } },
+      { "central-difference gradient", [](vtkAttributedVolumeMapper* x) { x->SetGradientMethod(vtkAttributedVolumeMapper::GRADIENT_CENTRAL_DIFFERENCES); } },
+      { "cubic B-spline gray values", [](vtkAttributedVolumeMapper* x) { x->SetInterpolationToCubicBSpline(); } },
+      { "no empty-space skipping", [](vtkAttributedVolumeMapper* x) { x->EmptySpaceSkippingOff(); } },
+    };
+    auto defaults = [m] {
+      m->SetSurfaceLocatorToBisection();
+      m->SetGradientMethod(vtkAttributedVolumeMapper::GRADIENT_BSPLINE);
+      m->SetInterpolationToTrilinear();
+      m->EmptySpaceSkippingOn();
+    };
+    struct Work
+    {
+      double Rays = 0, Culled = 0, Hits = 0, Samples = 0, Empty = 0, Leaps = 0, Steps = 0;
+      void Add(vtkAttributedVolumeMapper* x, double n)
+      {
+        this->Rays += x->GetLastNumberOfRays() / n;
+        this->Culled += x->GetLastNumberOfCulledRays() / n;
+        this->Hits += x->GetLastNumberOfHits() / n;
+        this->Samples += x->GetLastNumberOfSamples() / n;
+        this->Empty += x->GetLastNumberOfEmptySamples() / n;
+        this->Leaps += x->GetLastNumberOfSkippedCells() / n;
+        this->Steps += x->GetLastNumberOfRefinementSteps() / n;
+      }
+    } full, oracle;
+    std::vector<double> base;
+    vtkNew<vtkImageData> hints;
+    for (int k = 0; k < frames; ++k)
+    {
+      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      defaults();
+      const double t = ours.Frame(cam, size, size);
+      base.push_back(t);
+      full.Add(m, frames);
+      hints->DeepCopy(ours.Out);
+      m->SetOracleImage(hints);
+      ours.Frame(cam, size, size);
+      oracle.Add(m, frames);
+      m->SetOracleImage(nullptr);
+      for (Variant& v : variants)
+      {
+        v.Apply(m);
+        v.Ratio.push_back(ours.Frame(cam, size, size) / t);
+        v.Hits += m->GetLastNumberOfHits() / double(frames);
+        v.Samples += m->GetLastNumberOfSamples() / double(frames);
+        v.Steps += m->GetLastNumberOfRefinementSteps() / double(frames);
+        defaults();
+      }
+    }
+    std::printf("## Where the head frame's time goes (%d^2, %d views)\n\n", size, frames);
+    std::printf("The default frame (bisection 1e-3, B-spline gradient, trilinear gray values, skipping): "
+                "median %.1f ms. Each row changes one choice; ratio: the median over the views of its "
+                "frame time over the default frame's in the same view.\n\n",
+      Median(base));
+    std::printf("| change | ratio to the default | hits | full samples | refinement steps |\n|---|---|---|---|---|\n");
+    for (const Variant& v : variants)
+      std::printf("| %s | %.2f | %.0f | %.0f | %.0f |\n", v.Name, Median(v.Ratio), v.Hits, v.Samples, v.Steps);
+    std::printf("\nWork per frame, mean over the views:\n\n| frame | rays | culled by the footprint | hits | "
+                "full samples | empty samples | leaps | refinement steps |\n|---|---|---|---|---|---|---|---|\n");
+    for (const auto& w : { std::make_pair("default", full), std::make_pair("oracle", oracle) })
+      std::printf("| %s | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f |\n", w.first, w.second.Rays,
+        w.second.Culled, w.second.Hits, w.second.Samples, w.second.Empty, w.second.Leaps, w.second.Steps);
+    std::printf("\n");
   }
   View(cam, centre, -35);
   // 2. Image size.
