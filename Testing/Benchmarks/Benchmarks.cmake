@@ -53,3 +53,11 @@ vtk_module_autoinit(TARGETS attributedvolume-performance-benchmark MODULES
 add_test(NAME AttributedVolumeBenchmark-PerformanceSmoke
   COMMAND attributedvolume-performance-benchmark --smoke)
 set_tests_properties(AttributedVolumeBenchmark-PerformanceSmoke PROPERTIES LABELS "benchmark" TIMEOUT 180)
+
+# Testing/Benchmarks/run-ab alternates two builds' --head-only runs; here one round of this build
+# against itself, so the script and the mode stay working.
+add_test(NAME AttributedVolumeBenchmark-RunAbSmoke
+  COMMAND "${PROJECT_SOURCE_DIR}/Testing/Benchmarks/run-ab"
+    "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.."
+    "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.." 1)
+set_tests_properties(AttributedVolumeBenchmark-RunAbSmoke PROPERTIES LABELS "benchmark" TIMEOUT 120)

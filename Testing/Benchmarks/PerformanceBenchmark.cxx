@@ -18,6 +18,10 @@
 //     counted (rays, samples, hits, refinement steps) with and without the oracle.
 //
 //   attributedvolume-performance-benchmark [--frames N] [--smoke]
+//   attributedvolume-performance-benchmark --head-only [--frames N] [--threads N]
+//
+// --head-only renders only our head path (no window, no peer) and prints its median: what
+// Testing/Benchmarks/run-ab alternates between two builds.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -147,16 +151,21 @@ double PeakRssMiB()
 int main(int argc, char* argv[])
 {
   int frames = 8;
-  bool smoke = false;
+  bool smoke = false, headOnly = false;
+  int threads = 0;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::max(0, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--smoke"))
       smoke = true;
+    else if (!std::strcmp(argv[i], "--head-only"))
+      headOnly = true;
     else
     {
-      std::fprintf(stderr, "usage: %s [--frames N] [--smoke]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--smoke] | --head-only [--frames N] [--threads N]\n", argv[0]);
       return 2;
     }
   }
@@ -178,6 +187,21 @@ int main(int argc, char* argv[])
   const double centre[3] = { 0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]) };
   vtkNew<vtkCamera> cam;
 
+  if (headOnly)
+  {
+    ours.Mapper->SetNumberOfThreads(threads);
+    View(cam, centre, 0);
+    ours.Frame(cam, size, size); // builds the acceleration structures
+    std::vector<double> a;
+    for (int k = 0; k < frames; ++k)
+    {
+      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      a.push_back(ours.Frame(cam, size, size));
+    }
+    std::printf("head median %.2f ms (%d^2, %d views, %d threads)\n", Median(a), size, frames,
+      ours.Mapper->GetLastNumberOfThreads());
+    return 0;
+  }
   std::printf("# Performance: vtkAttributedVolumeMapper vs vtkFixedPointVolumeRayCastMapper\n\n");
   View(cam, centre, -35);
   ours.Frame(cam, size, size); // builds the acceleration structures
