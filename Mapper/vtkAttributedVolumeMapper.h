@@ -270,6 +270,12 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   /// Threads that rendered tiles in the last frame (at most NumberOfThreads when it is set).
   vtkGetMacro(LastNumberOfThreads, int);
+  /// Whether the last Render read the window's depth buffer, so that rays end at the opaque
+  /// geometry drawn before the volume. It is read only when something may have drawn there:
+  /// another visible prop of the renderer (but 2D actors, drawn after), a renderer that keeps
+  /// the depth of the layers before it or does not erase, or render passes. Alone in its
+  /// renderer, the volume sees the cleared far plane, which limits no ray.
+  vtkGetMacro(LastDepthRead, bool);
   ///@}
 
   ///@{
@@ -418,6 +424,7 @@ protected:
   int NumberOfThreads = 0;
   vtkImageData* OracleImage = nullptr;
   int LastNumberOfThreads = 0;
+  bool LastDepthRead = false;
   double LastRenderTime = 0;
   vtkTypeBool Shadows = 0;
   char* ColorArrayName = nullptr;

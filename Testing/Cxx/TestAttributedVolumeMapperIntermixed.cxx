@@ -9,6 +9,7 @@
 #include "vtkAttributedVolumeMapper.h"
 
 #include "vtkActor.h"
+#include "vtkActor2D.h"
 #include "vtkCamera.h"
 #include "vtkCylinderSource.h"
 #include "vtkFloatArray.h"
@@ -17,6 +18,7 @@
 #include "vtkPlaneSource.h"
 #include "vtkPointData.h"
 #include "vtkPolyDataMapper.h"
+#include "vtkPolyDataMapper2D.h"
 #include "vtkProperty.h"
 #include "vtkRegressionTestImage.h"
 #include "vtkRenderWindow.h"
@@ -24,6 +26,7 @@
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -124,5 +127,47 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
     inFront, behind, mismatches);
   ok &= inFront > 5000 && behind > 500 && mismatches < 20;
   const int result = vtkRegressionTestImageThreshold(win, 0.05);
+
+  // The window's depth is read only when something may have drawn there before the volume.
+  auto check = [&ok](bool pass, const char* what) {
+    std::printf("%s: %s\n", pass ? "ok" : "FAILED", what);
+    ok &= pass;
+  };
+  check(mapper->GetLastDepthRead(), "with the probe and the wall the depth is read");
+  probe->VisibilityOff();
+  wall->VisibilityOff();
+  win->Render();
+  check(!mapper->GetLastDepthRead(), "the volume alone (the actors hidden) reads no depth");
+  // And its frame is still right: the depth written is the headless frame's, 1 elsewhere.
+  std::vector<float> solo(300 * 300);
+  win->GetZbufferData(0, 0, 299, 299, solo.data());
+  int soloMismatches = 0;
+  for (int p = 0; p < 300 * 300; ++p)
+  {
+    soloMismatches += std::fabs(solo[p] - std::min(volumeDepth[p], 1.f)) > 2e-5f;
+  }
+  std::printf("volume alone: %d depth mismatches\n", soloMismatches);
+  check(soloMismatches < 20, "the volume alone writes its own depth");
+  vtkNew<vtkPolyDataMapper2D> overlayMapper; // 2D actors are drawn after the volumes
+  overlayMapper->SetInputConnection(plane->GetOutputPort());
+  vtkNew<vtkActor2D> overlay;
+  overlay->SetMapper(overlayMapper);
+  ren->AddActor2D(overlay);
+  win->Render();
+  check(!mapper->GetLastDepthRead(), "a 2D actor does not make the depth read");
+  ren->PreserveDepthBufferOn();
+  win->Render();
+  check(mapper->GetLastDepthRead(), "a renderer that preserves the depth buffer makes it read");
+  ren->PreserveDepthBufferOff();
+  // A second attributed volume: each may have drawn before the other, so both read.
+  vtkNew<vtkAttributedVolumeMapper> second;
+  second->SetInputConnection(src->GetOutputPort());
+  second->SetObjectTable(table);
+  vtkNew<vtkVolume> other;
+  other->SetMapper(second);
+  other->SetPosition(0, -60, 0);
+  ren->AddVolume(other);
+  win->Render();
+  check(mapper->GetLastDepthRead() && second->GetLastDepthRead(), "two volumes both read the depth");
   return ok && result == vtkRegressionTester::PASSED ? EXIT_SUCCESS : EXIT_FAILURE;
 }
