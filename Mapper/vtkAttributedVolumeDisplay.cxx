@@ -12,6 +12,10 @@
 #include "vtkTextureObject.h"
 #include "vtk_glew.h" // GL enums only: every GL call goes through VTK classes
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
 namespace
 {
 // The vertex shader is vtkOpenGLQuadHelper's default: a [-1,1]^2 quad (the whole current
@@ -239,10 +243,67 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
     return;
   }
 
+  // Only fragments whose nearest image pixel has a surface can draw; the others would be
+  // discarded after shading. A scissor box around those pixels spares the rasterizer the rest
+  // (Mesa llvmpipe shades a 512^2 quad in about 5.5 ms): the box, in viewport pixels, of the
+  // fragments whose nearest pixel lies in the image's bounding box of surface pixels, a pixel
+  // wider for rounding. An image without a surface draws nothing.
+  int box[4];
+  {
+    int lo[2] = { width, height }, hi[2] = { -1, -1 };
+    for (int j = 0; j < height; ++j)
+    {
+      const std::size_t row = static_cast<std::size_t>(j) * static_cast<std::size_t>(width);
+      for (int i = 0; i < width; ++i)
+      {
+        if (depth[row + i] < 1.f && rgba[4 * (row + i) + 3] > 0)
+        {
+          lo[0] = std::min(lo[0], i);
+          hi[0] = std::max(hi[0], i);
+          lo[1] = std::min(lo[1], j);
+          hi[1] = j;
+        }
+      }
+    }
+    if (hi[0] < 0)
+    {
+      return;
+    }
+    const int size[2] = { width, height }, viewport[2] = { vpw, vph };
+    for (int a = 0; a < 2; ++a)
+    {
+      // Fragment x (centre x + 0.5) reads pixel floor((x + 0.5) * size / viewport).
+      const double scale = double(viewport[a]) / size[a];
+      const int first = int(std::ceil(lo[a] * scale - 0.5)) - 1;
+      const int end = int(std::ceil((hi[a] + 1) * scale - 0.5)) + 1;
+      box[a] = std::max(first, 0);
+      box[a + 2] = std::min(end, viewport[a]) - box[a];
+    }
+    box[0] += vpx;
+    box[1] += vpy;
+  }
+
   win->MakeCurrent();
   vtkInternals& in = *this->Internals;
   in.Prepare(win);
   vtkOpenGLState* ostate = win->GetState();
+  if (ostate->GetEnumState(GL_SCISSOR_TEST))
+  {
+    // Within the renderer's own scissor box (its viewport, or a narrower vtkCamera rect).
+    int current[4];
+    ostate->vtkglGetIntegerv(GL_SCISSOR_BOX, current);
+    const int x0 = std::max(box[0], current[0]), y0 = std::max(box[1], current[1]);
+    const int x1 = std::min(box[0] + box[2], current[0] + current[2]);
+    const int y1 = std::min(box[1] + box[3], current[1] + current[3]);
+    if (x1 <= x0 || y1 <= y0)
+    {
+      return;
+    }
+    box[0] = x0;
+    box[1] = y0;
+    box[2] = x1 - x0;
+    box[3] = y1 - y0;
+  }
 
   // Textures.
   {
@@ -281,9 +342,10 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
     return;
   }
 
-  // State: everything changed here is restored when the savers go out of scope. The scissor
-  // box is left as the renderer set it (its viewport, or a narrower vtkCamera scissor rect).
+  // State: everything changed here is restored when the savers go out of scope.
   vtkOpenGLState::ScopedglViewport viewportSaver(ostate);
+  vtkOpenGLState::ScopedglScissor scissorSaver(ostate);
+  vtkOpenGLState::ScopedglEnableDisable scissorTestSaver(ostate, GL_SCISSOR_TEST);
   vtkOpenGLState::ScopedglEnableDisable depthTestSaver(ostate, GL_DEPTH_TEST);
   vtkOpenGLState::ScopedglEnableDisable blendSaver(ostate, GL_BLEND);
   vtkOpenGLState::ScopedglEnableDisable cullSaver(ostate, GL_CULL_FACE);
@@ -293,6 +355,8 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   vtkOpenGLState::ScopedglActiveTexture activeTextureSaver(ostate);
 
   ostate->vtkglViewport(vpx, vpy, vpw, vph);
+  ostate->vtkglEnable(GL_SCISSOR_TEST);
+  ostate->vtkglScissor(box[0], box[1], box[2], box[3]);
   ostate->vtkglEnable(GL_DEPTH_TEST);
   ostate->vtkglDepthFunc(GL_LEQUAL);
   ostate->vtkglDepthMask(GL_TRUE);

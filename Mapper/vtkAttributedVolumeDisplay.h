@@ -10,8 +10,8 @@
  *   at opaque geometry. Call it from vtkVolumeMapper::Render(), i.e. from the renderer's
  *   volumetric pass, which in VTK 9.1 runs after the opaque (and translucent) polygonal passes.
  * - Draw() uploads the RGBA image (straight alpha) and its window depth as two textures and
- *   draws one quad over the viewport whose fragment shader writes the premultiplied colour and
- *   gl_FragDepth. Depth test (GL_LEQUAL) and depth writes are on, so the result intermixes
+ *   draws one quad over the viewport, scissored to the box of the image's surface pixels, whose
+ *   fragment shader writes the premultiplied colour and gl_FragDepth. Depth test (GL_LEQUAL) and depth writes are on, so the result intermixes
  *   per pixel with opaque geometry in front of and behind the volume, and later geometry
  *   (e.g. a second volume) sees the volume's depth. Pixels with alpha 0 or depth >= 1 are
  *   discarded and leave the framebuffer untouched.
@@ -69,7 +69,9 @@ public:
    * "no surface": the fragment is discarded) as one quad over the renderer's whole viewport.
    * An image smaller (or larger) than the viewport is scaled to it; colour with nearest or
    * bilinear filtering (see LinearInterpolation), depth and the discard decision always from
-   * the nearest image pixel (a NaN depth is discarded too, depths below 0 are clamped). Call
+   * the nearest image pixel (a NaN depth is discarded too, depths below 0 are clamped). Only
+   * the fragments within the bounding box of the pixels with a surface are rasterized (inside
+   * the renderer's scissor box); an image without one draws nothing. Call
    * it while the renderer is being rendered (from a mapper's Render()): it draws into the
    * framebuffer currently bound for drawing, after making the window's context current.
    */

@@ -980,6 +980,27 @@ int TestAttributedVolumeDisplay(int, char*[])
     rw->Finalize();
     VerifySingle(rw, scenes, true, "after Finalize (not released)");
     scenes[0].Vol->ForwardRelease = true;
+
+    // A surface in a part of the image only (no border): Draw scissors its quad to the box of
+    // the surface pixels, which must lose no fragment along the box's edges, 1:1 and scaled
+    // (each fragment reads its nearest pixel); an image without any surface draws nothing.
+    SynthParams& q = scenes[0].Vol->Params;
+    q.Border = 0;
+    q.XMax = 0.45;
+    q.YMax = 0.3;
+    display->LinearInterpolationOff();
+    for (int reduce : { 1, 3, 7 })
+    {
+      scenes[0].Vol->Reduce = reduce;
+      VerifySingle(rw, scenes, false, "patch 1/" + std::to_string(reduce) + " nearest", false);
+    }
+    display->LinearInterpolationOn();
+    scenes[0].Vol->Reduce = 2;
+    VerifySingle(rw, scenes, true, "patch 1/2 linear", false);
+    q.XMax = 0;
+    VerifySingle(rw, scenes, true, "no surface at all", false);
+    q = SynthParams();
+    scenes[0].Vol->Reduce = 1;
   }
 
   // 5. No multisampling; the volume is a bare prop rendering in the volumetric pass.
