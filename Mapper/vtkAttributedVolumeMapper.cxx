@@ -1241,10 +1241,14 @@ vtkTypeUInt64 vtkAttributedVolumeMapper::GetExtraMemorySize() const
   }
   bytes += impl.Labels.Converted ? vtkTypeUInt64(impl.Labels.Converted->GetActualMemorySize()) * 1024 : 0;
   bytes += impl.Labels.Ranks.size() * sizeof(std::int64_t);
-  bytes += impl.Color.size() + (impl.Depth.size() + impl.DepthLimit.size() + impl.WindowDepth.size()) * sizeof(float);
-  bytes += impl.Position.size() * sizeof(double) + impl.Normal.size() * sizeof(float) +
-    impl.Label.size() * sizeof(std::int32_t);
-  return bytes;
+  return bytes + this->GetFrameMemorySize();
+}
+
+vtkTypeUInt64 vtkAttributedVolumeMapper::GetFrameMemorySize() const
+{
+  const Internals& impl = *this->Impl;
+  return impl.Color.size() + (impl.Depth.size() + impl.DepthLimit.size() + impl.WindowDepth.size()) * sizeof(float) +
+    impl.Position.size() * sizeof(double) + impl.Normal.size() * sizeof(float) + impl.Label.size() * sizeof(std::int32_t);
 }
 
 vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfEmptySamples() const

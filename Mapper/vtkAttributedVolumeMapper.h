@@ -379,6 +379,9 @@ public:
   /// distances, label signatures, ranges and cell bits; the label lookup), converted copies of
   /// input arrays (none for the types it reads in place), the buffers of the last Render.
   vtkTypeUInt64 GetExtraMemorySize() const;
+  /// The part of GetExtraMemorySize that is the last Render's image: colour, depth, position,
+  /// normal and label of every pixel (48 bytes; kept for Pick), and the window depth read.
+  vtkTypeUInt64 GetFrameMemorySize() const;
   /// Rebuilds of the data-dependent (macro-cells) and table-dependent (lookup) structures.
   int GetNumberOfDataBuilds() const;
   int GetNumberOfTableBuilds() const;

@@ -3,9 +3,14 @@
 //
 //  1. The Colin27 head (ch2 + AAL), 512 x 512, a camera path of 8 views around the head: our
 //     mapper with the skin by threshold plus the 116 AAL regions, one light, bisection 1e-3,
-//     sample distance 0.5 voxel (RenderToImage), against the FixedPoint mapper on ch2 with an
-//     opaque skin transfer function at 35, shading on, sample distance 1 voxel (offscreen
-//     window, Render + glFinish). Median over the path, both interleaved view by view.
+//     sample distance 0.5 voxel, against the FixedPoint mapper on ch2 with an opaque skin
+//     transfer function at 35, shading on, sample distance 1 voxel. Like for like, each in an
+//     offscreen window of its own: the renderer's time (the mapper's work) and the window
+//     frame (Render + glFinish, which adds the window's OpenGL work, the same for both); and
+//     our headless frame (RenderToImage) with and without the oracle. Median over the path,
+//     all interleaved view by view. (Until 2026-12-17 the table set our headless frame
+//     against FixedPoint's window frame, whose OpenGL work, 14 ms on Mesa llvmpipe, made the
+//     ratio look 0.3 better than it is.)
 //  2. Image size 256^2 .. 2048^2 (head, one view): ms and ms per megapixel.
 //  3. Volume size: the sphere phantom at 128^3 .. 512^3, 512^2 image.
 //  4. Threads 1 and 2 (head, 512^2).
@@ -85,14 +90,43 @@ struct Ours
   }
 };
 
+/// A volume in an offscreen window of its own: a frame is Render + glFinish.
+struct InWindow
+{
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkRenderWindow> Window;
+  InWindow(vtkVolumeMapper* mapper, vtkMatrix4x4* user)
+  {
+    this->Volume->SetMapper(mapper);
+    if (user)
+      this->Volume->SetUserMatrix(user);
+    this->Renderer->AddVolume(this->Volume);
+    this->Window->SetOffScreenRendering(1);
+    this->Window->AddRenderer(this->Renderer);
+  }
+  double Frame(vtkCamera* cam, int w, int h)
+  {
+    this->Window->SetSize(w, h);
+    this->Renderer->GetActiveCamera()->DeepCopy(cam);
+    this->Renderer->ResetCameraClippingRange();
+    const Clock::time_point t0 = Clock::now();
+    this->Window->Render();
+    this->Window->WaitForCompletion();
+    return Ms(t0, Clock::now());
+  }
+  /// The renderer's part of the last frame: the mapper's work (the volume is its only prop),
+  /// without the window's buffer work and the GL draws that finish after it.
+  double RendererMs() const { return 1000.0 * this->Renderer->GetLastRenderTimeInSeconds(); }
+};
+
 /// VTK's CPU ray caster with an opaque step transfer function, in an offscreen window.
 struct FixedPoint
 {
   vtkNew<vtkFixedPointVolumeRayCastMapper> Mapper;
-  vtkNew<vtkVolume> Volume;
-  vtkNew<vtkRenderer> Renderer;
-  vtkNew<vtkRenderWindow> Window;
+  InWindow Shown;
   FixedPoint(vtkImageData* image, vtkMatrix4x4* user, double threshold, double sampleDistance)
+    : Shown(this->Mapper, user)
   {
     this->Mapper->SetInputData(image);
     this->Mapper->SetSampleDistance(sampleDistance);
@@ -111,24 +145,9 @@ struct FixedPoint
     prop->SetColor(colour);
     prop->ShadeOn();
     prop->SetInterpolationTypeToLinear();
-    this->Volume->SetMapper(this->Mapper);
-    this->Volume->SetProperty(prop);
-    if (user)
-      this->Volume->SetUserMatrix(user);
-    this->Renderer->AddVolume(this->Volume);
-    this->Window->SetOffScreenRendering(1);
-    this->Window->AddRenderer(this->Renderer);
+    this->Shown.Volume->SetProperty(prop);
   }
-  double Frame(vtkCamera* cam, int w, int h)
-  {
-    this->Window->SetSize(w, h);
-    this->Renderer->GetActiveCamera()->DeepCopy(cam);
-    this->Renderer->ResetCameraClippingRange();
-    const Clock::time_point t0 = Clock::now();
-    this->Window->Render();
-    this->Window->WaitForCompletion();
-    return Ms(t0, Clock::now());
-  }
+  double Frame(vtkCamera* cam, int w, int h) { return this->Shown.Frame(cam, w, h); }
 };
 
 void View(vtkCamera* cam, const double centre[3], double azimuth)
@@ -224,9 +243,11 @@ int main(int argc, char* argv[])
   // 1. The head along a camera path, interleaved; the oracle frame of each view right after
   //    its frame (the hints are that frame's own image).
   {
-    std::vector<double> a, o, f;
+    std::vector<double> a, o, f, w, fr, wr;
+    InWindow shown(ours.Mapper, head.IndexToRAS); // the same mapper, drawn as the peer is
     View(cam, centre, 0);
     ours.Frame(cam, size, size); // builds the acceleration structures
+    shown.Frame(cam, size, size);
     peer.Frame(cam, size, size);
     vtkNew<vtkImageData> hints;
     bool same = true;
@@ -242,16 +263,25 @@ int main(int argc, char* argv[])
       vtkDataArray* c1 = ours.Out->GetPointData()->GetArray("Color");
       same = same && c0 && c1 && c0->GetNumberOfValues() == c1->GetNumberOfValues() &&
         std::memcmp(c0->GetVoidPointer(0), c1->GetVoidPointer(0), std::size_t(c0->GetNumberOfValues())) == 0;
+      w.push_back(shown.Frame(cam, size, size));
+      wr.push_back(shown.RendererMs());
       f.push_back(peer.Frame(cam, size, size));
+      fr.push_back(peer.Shown.RendererMs());
     }
     std::printf("## Colin27 head, %d x %d, %d views around the head (median ms)\n\n", size, size, frames);
-    std::printf("| renderer | frame ms | ratio to FixedPoint |\n|---|---|---|\n");
-    std::printf("| vtkAttributedVolumeMapper: skin + 116 AAL regions, bisection 1e-3, 0.5 voxel | %.1f | %.2f |\n",
-      Median(a), Median(a) / Median(f));
-    std::printf("| the same, rays started at their known first hit's macro-cell (oracle) | %.1f | %.2f |\n",
-      Median(o), Median(o) / Median(f));
-    std::printf("| vtkFixedPointVolumeRayCastMapper: opaque skin TF at 35, shaded, 1 voxel | %.1f | 1.00 |\n\n",
-      Median(f));
+    std::printf("Ours: skin + 116 AAL regions, bisection 1e-3, sample distance 0.5 voxel. "
+                "vtkFixedPointVolumeRayCastMapper: ch2 with an opaque skin transfer function at 35, "
+                "shaded, 1 voxel. Each in an offscreen window of its own; the renderer's time is the "
+                "mapper's work there (its image's GL draw is only issued); the window frame adds the "
+                "window's OpenGL work, which is the same for both.\n\n");
+    std::printf("| | ours | FixedPoint | ours / FixedPoint |\n|---|---|---|---|\n");
+    std::printf("| the renderer's time (rays and image) | %.1f | %.1f | **%.2f** |\n", Median(wr), Median(fr),
+      Median(wr) / Median(fr));
+    std::printf("| window frame (Render + glFinish) | %.1f | %.1f | %.2f |\n", Median(w), Median(f),
+      Median(w) / Median(f));
+    std::printf("| headless frame (RenderToImage) | %.1f | | %.2f |\n", Median(a), Median(a) / Median(fr));
+    std::printf("| headless, rays started at their known first hit's macro-cell (oracle) | %.1f | | %.2f |\n\n",
+      Median(o), Median(o) / Median(fr));
     std::printf("frame / oracle frame: %.2f (the oracle's images are %s)\n\n", Median(a) / Median(o),
       same ? "identical" : "DIFFERENT");
     if (!same)
@@ -345,14 +375,16 @@ int main(int argc, char* argv[])
   View(cam, centre, -35);
   // 2. Image size.
   {
-    std::printf("## Image size (head, one view)\n\n| pixels | ours ms | ours ms / Mpixel | FixedPoint ms |\n|---|---|---|---|\n");
+    std::printf("## Image size (head, one view)\n\nOurs headless (RenderToImage); FixedPoint: its renderer's time "
+                "in its window.\n\n| pixels | ours ms | ours ms / Mpixel | FixedPoint ms |\n|---|---|---|---|\n");
     for (int s : smoke ? std::vector<int>{ 64, 128 } : std::vector<int>{ 256, 512, 1024, 2048 })
     {
       std::vector<double> a, f;
       for (int k = 0; k < std::max(1, frames / 2); ++k)
       {
         a.push_back(ours.Frame(cam, s, s));
-        f.push_back(peer.Frame(cam, s, s));
+        peer.Frame(cam, s, s);
+        f.push_back(peer.Shown.RendererMs());
       }
       std::printf("| %d^2 | %.1f | %.1f | %.1f |\n", s, Median(a), Median(a) / (s * double(s) / 1e6), Median(f));
     }
@@ -364,11 +396,13 @@ int main(int argc, char* argv[])
     vtkDataArray* g = head.Image->GetPointData()->GetScalars();
     vtkDataArray* l = head.Image->GetPointData()->GetArray("Labels");
     const double inputMiB = (g->GetActualMemorySize() + l->GetActualMemorySize()) / 1024.0;
-    const double extraMiB = ours.Mapper->GetExtraMemorySize() / (1024.0 * 1024.0);
-    std::printf("## Memory\n\ninput arrays %.1f MiB; the mapper's own memory %.2f MiB (%.1f %% of the input: "
-                "macro-cells, label lookup, no converted copies); peak RSS of this process %.1f MiB (VTK, both "
+    const double frameMiB = ours.Mapper->GetFrameMemorySize() / (1024.0 * 1024.0);
+    const double extraMiB = ours.Mapper->GetExtraMemorySize() / (1024.0 * 1024.0) - frameMiB;
+    std::printf("## Memory\n\ninput arrays %.1f MiB; the mapper's acceleration structures and caches %.2f MiB "
+                "(%.1f %% of the input: macro-cells, label lookup, no converted copies); the image of its last "
+                "window frame %.2f MiB (%d^2 pixels, kept for Pick); peak RSS of this process %.1f MiB (VTK, both "
                 "mappers, an OpenGL context included)\n\n",
-      inputMiB, extraMiB, 100.0 * extraMiB / inputMiB, PeakRssMiB());
+      inputMiB, extraMiB, 100.0 * extraMiB / inputMiB, frameMiB, size, PeakRssMiB());
   }
   // 5. Interactive: a window asking for 15 frames per second.
   {

@@ -134,6 +134,10 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
     ok &= pass;
   };
   check(mapper->GetLastDepthRead(), "with the probe and the wall the depth is read");
+  // The window frame's image (48 bytes a pixel, and the depth read) is part of the extra memory.
+  const vtkTypeUInt64 frameBytes = mapper->GetFrameMemorySize();
+  check(frameBytes == 300u * 300u * (48u + 2 * 4u) && mapper->GetExtraMemorySize() > frameBytes,
+    "the frame's image is counted in the extra memory");
   probe->VisibilityOff();
   wall->VisibilityOff();
   win->Render();
