@@ -3,7 +3,6 @@
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeDisplay.h"
 
-#include "vtkActor2D.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
@@ -22,7 +21,6 @@
 #include "vtkPlane.h"
 #include "vtkPlaneCollection.h"
 #include "vtkPointData.h"
-#include "vtkPropCollection.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPThreadLocal.h"
@@ -858,27 +856,16 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
 }
 
 /// Whether the window's depth at the renderer may hold anything but the cleared far plane
-/// when `vol` renders: another visible prop of the renderer (opaque or translucent geometry,
-/// another volume whose mapper writes depth; not a 2D actor, drawn after the volumes), a
-/// renderer that keeps the depth of the layers before it or does not erase, or a render pass
-/// (whose order of drawing is its own).
-bool DepthMayHoldGeometry(vtkRenderer* ren, vtkVolume* vol)
+/// when the volume renders: a prop of this renderer rendered before it in this frame (VTK
+/// counts every prop that rendered, in any pass: opaque and translucent geometry, 2D actors
+/// whose opaque pass draws 3D parts such as a caption's leader, volumes before this one), a
+/// window or renderer that does not erase, a renderer that keeps the depth of the layers
+/// before it, or a render pass (which keeps its own order and counts).
+bool DepthMayHoldGeometry(vtkRenderer* ren)
 {
-  if (!ren->GetErase() || ren->GetPreserveDepthBuffer() || ren->GetPass())
-  {
-    return true;
-  }
-  vtkPropCollection* props = ren->GetViewProps();
-  vtkCollectionSimpleIterator it;
-  props->InitTraversal(it);
-  while (vtkProp* p = props->GetNextProp(it))
-  {
-    if (p != vol && p->GetVisibility() && !vtkActor2D::SafeDownCast(p))
-    {
-      return true;
-    }
-  }
-  return false;
+  vtkRenderWindow* win = ren->GetRenderWindow();
+  return !win || !win->GetErase() || !ren->GetErase() || ren->GetPreserveDepthBuffer() || ren->GetPass() ||
+    ren->GetNumberOfPropsRendered() > 0;
 }
 
 /// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
@@ -1078,6 +1065,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 
   avol::Frame frame;
   bool dataChanged = false;
+  this->LastDepthRead = false;
   std::string err = FrameBuilder(this, impl).Build(ren, vol, width, height, double(vw) / vh, frame, dataChanged);
   if (err.empty())
   {
@@ -1085,8 +1073,13 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     // Without anything drawn before the volume the depth is the cleared far plane, which
     // limits no ray: not read (2.5 ms of a 512^2 window frame on Mesa llvmpipe).
     int dw = 0, dh = 0;
-    this->LastDepthRead = DepthMayHoldGeometry(ren, vol);
-    if (this->LastDepthRead && impl.Display->ReadDepth(ren, impl.WindowDepth, dw, dh) && dw == vw && dh == vh)
+    if (!DepthMayHoldGeometry(ren))
+    {
+      // Nothing to keep from a frame that read it: the buffers go (GetFrameMemorySize).
+      std::vector<float>().swap(impl.WindowDepth);
+      std::vector<float>().swap(impl.DepthLimit);
+    }
+    else if (impl.Display->ReadDepth(ren, impl.WindowDepth, dw, dh) && dw == vw && dh == vh)
     {
       impl.DepthLimit.resize(std::size_t(width) * height);
       for (int j = 0; j < height; ++j)
@@ -1099,6 +1092,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
         }
       }
       frame.DepthLimit = impl.DepthLimit.data();
+      this->LastDepthRead = true;
     }
     if (dataChanged)
     {

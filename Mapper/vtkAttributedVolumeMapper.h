@@ -270,11 +270,12 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   /// Threads that rendered tiles in the last frame (at most NumberOfThreads when it is set).
   vtkGetMacro(LastNumberOfThreads, int);
-  /// Whether the last Render read the window's depth buffer, so that rays end at the opaque
-  /// geometry drawn before the volume. It is read only when something may have drawn there:
-  /// another visible prop of the renderer (but 2D actors, drawn after), a renderer that keeps
-  /// the depth of the layers before it or does not erase, or render passes. Alone in its
-  /// renderer, the volume sees the cleared far plane, which limits no ray.
+  /// Whether the last Render read the window's depth buffer (and its rays ended at the depth
+  /// drawn before the volume). It is read only when something may have drawn there: a prop of
+  /// the renderer rendered before the volume in this frame (GetNumberOfPropsRendered: opaque
+  /// or translucent geometry, 2D actors, other volumes), a window or renderer that does not
+  /// erase, a renderer that keeps the depth of the layers before it, or render passes. First
+  /// in its renderer, the volume sees the cleared far plane, which limits no ray.
   vtkGetMacro(LastDepthRead, bool);
   ///@}
 

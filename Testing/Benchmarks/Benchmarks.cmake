@@ -55,9 +55,13 @@ add_test(NAME AttributedVolumeBenchmark-PerformanceSmoke
 set_tests_properties(AttributedVolumeBenchmark-PerformanceSmoke PROPERTIES LABELS "benchmark" TIMEOUT 180)
 
 # Testing/Benchmarks/run-ab alternates two builds' --head-only runs; here one round of this build
-# against itself, so the script and the mode stay working.
-add_test(NAME AttributedVolumeBenchmark-RunAbSmoke
-  COMMAND "${PROJECT_SOURCE_DIR}/Testing/Benchmarks/run-ab"
-    "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.."
-    "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.." 1)
-set_tests_properties(AttributedVolumeBenchmark-RunAbSmoke PROPERTIES LABELS "benchmark" TIMEOUT 120)
+# against itself, headless and in a window, so the script and the modes stay working (skipped
+# without the head's data).
+foreach (mode IN ITEMS headless window)
+  add_test(NAME AttributedVolumeBenchmark-RunAbSmoke-${mode}
+    COMMAND "${PROJECT_SOURCE_DIR}/Testing/Benchmarks/run-ab"
+      "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.."
+      "$<TARGET_FILE_DIR:attributedvolume-performance-benchmark>/.." 1 0 ${mode})
+  set_tests_properties(AttributedVolumeBenchmark-RunAbSmoke-${mode} PROPERTIES
+    LABELS "benchmark" TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach ()

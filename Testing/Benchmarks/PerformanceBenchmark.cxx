@@ -23,10 +23,11 @@
 //     counted (rays, samples, hits, refinement steps) with and without the oracle.
 //
 //   attributedvolume-performance-benchmark [--frames N] [--smoke]
-//   attributedvolume-performance-benchmark --head-only [--frames N] [--threads N]
+//   attributedvolume-performance-benchmark --head-only [--window] [--frames N] [--threads N]
 //
-// --head-only renders only our head path (no window, no peer) and prints its median: what
-// Testing/Benchmarks/run-ab alternates between two builds.
+// --head-only renders only our head path (headless, or --window: in an offscreen window,
+// Render + glFinish; no peer) and prints its median: what Testing/Benchmarks/run-ab
+// alternates between two builds. It exits with 77 (skipped) without the head's data.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -53,6 +54,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 namespace
@@ -170,7 +172,7 @@ double PeakRssMiB()
 int main(int argc, char* argv[])
 {
   int frames = 8;
-  bool smoke = false, headOnly = false;
+  bool smoke = false, headOnly = false, inWindow = false;
   int threads = 0;
   for (int i = 1; i < argc; ++i)
   {
@@ -182,9 +184,12 @@ int main(int argc, char* argv[])
       smoke = true;
     else if (!std::strcmp(argv[i], "--head-only"))
       headOnly = true;
+    else if (!std::strcmp(argv[i], "--window"))
+      inWindow = true;
     else
     {
-      std::fprintf(stderr, "usage: %s [--frames N] [--smoke] | --head-only [--frames N] [--threads N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--smoke] | --head-only [--window] [--frames N] [--threads N]\n",
+        argv[0]);
       return 2;
     }
   }
@@ -192,7 +197,7 @@ int main(int argc, char* argv[])
   if (!head.Problem.empty())
   {
     std::printf("no head: %s\n", head.Problem.c_str());
-    return smoke ? 0 : 1;
+    return smoke ? 0 : (headOnly ? 77 : 1);
   }
   const int size = smoke ? 128 : 512;
   if (smoke)
@@ -209,16 +214,18 @@ int main(int argc, char* argv[])
   if (headOnly)
   {
     ours.Mapper->SetNumberOfThreads(threads);
+    std::unique_ptr<InWindow> shown(inWindow ? new InWindow(ours.Mapper, head.IndexToRAS) : nullptr);
+    auto frame = [&] { return shown ? shown->Frame(cam, size, size) : ours.Frame(cam, size, size); };
     View(cam, centre, 0);
-    ours.Frame(cam, size, size); // builds the acceleration structures
+    frame(); // builds the acceleration structures
     std::vector<double> a;
     for (int k = 0; k < frames; ++k)
     {
       View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
-      a.push_back(ours.Frame(cam, size, size));
+      a.push_back(frame());
     }
-    std::printf("head median %.2f ms (%d^2, %d views, %d threads)\n", Median(a), size, frames,
-      ours.Mapper->GetLastNumberOfThreads());
+    std::printf("head median %.2f ms (%d^2, %d views, %d threads, %s)\n", Median(a), size, frames,
+      ours.Mapper->GetLastNumberOfThreads(), shown ? "window frames" : "headless");
     return 0;
   }
   std::printf("# Performance: vtkAttributedVolumeMapper vs vtkFixedPointVolumeRayCastMapper\n\n");
@@ -254,6 +261,21 @@ int main(int argc, char* argv[])
     for (int k = 0; k < frames; ++k)
     {
       View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      // The two window frames first, in turn first (a view's first frame meets cold caches),
+      // then our headless frame and its oracle frame.
+      for (int turn = 0; turn < 2; ++turn)
+      {
+        if ((turn + k) % 2 == 0)
+        {
+          w.push_back(shown.Frame(cam, size, size));
+          wr.push_back(shown.RendererMs());
+        }
+        else
+        {
+          f.push_back(peer.Frame(cam, size, size));
+          fr.push_back(peer.Shown.RendererMs());
+        }
+      }
       a.push_back(ours.Frame(cam, size, size));
       hints->DeepCopy(ours.Out);
       ours.Mapper->SetOracleImage(hints);
@@ -263,10 +285,6 @@ int main(int argc, char* argv[])
       vtkDataArray* c1 = ours.Out->GetPointData()->GetArray("Color");
       same = same && c0 && c1 && c0->GetNumberOfValues() == c1->GetNumberOfValues() &&
         std::memcmp(c0->GetVoidPointer(0), c1->GetVoidPointer(0), std::size_t(c0->GetNumberOfValues())) == 0;
-      w.push_back(shown.Frame(cam, size, size));
-      wr.push_back(shown.RendererMs());
-      f.push_back(peer.Frame(cam, size, size));
-      fr.push_back(peer.Shown.RendererMs());
     }
     std::printf("## Colin27 head, %d x %d, %d views around the head (median ms)\n\n", size, size, frames);
     std::printf("Ours: skin + 116 AAL regions, bisection 1e-3, sample distance 0.5 voxel. "
@@ -279,8 +297,9 @@ int main(int argc, char* argv[])
       Median(wr) / Median(fr));
     std::printf("| window frame (Render + glFinish) | %.1f | %.1f | %.2f |\n", Median(w), Median(f),
       Median(w) / Median(f));
-    std::printf("| headless frame (RenderToImage) | %.1f | | %.2f |\n", Median(a), Median(a) / Median(fr));
-    std::printf("| headless, rays started at their known first hit's macro-cell (oracle) | %.1f | | %.2f |\n\n",
+    std::printf("| our headless frame (RenderToImage), against FixedPoint's renderer time | %.1f | | %.2f |\n",
+      Median(a), Median(a) / Median(fr));
+    std::printf("| the same with rays started at their known first hit's macro-cell (oracle) | %.1f | | %.2f |\n\n",
       Median(o), Median(o) / Median(fr));
     std::printf("frame / oracle frame: %.2f (the oracle's images are %s)\n\n", Median(a) / Median(o),
       same ? "identical" : "DIFFERENT");

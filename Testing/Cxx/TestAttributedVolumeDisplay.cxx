@@ -1040,8 +1040,18 @@ int TestAttributedVolumeDisplay(int, char*[])
     {
       rw->AddRenderer(s.Ren);
     }
-    for (int frame = 0; frame < 2; ++frame)
+    for (int frame = 0; frame < 3; ++frame)
     {
+      // The third frame: the right viewport (away from the window's origin) shows a surface
+      // in a part of its image only, so Draw's scissor box lies inside the viewport.
+      const bool partial = frame == 2;
+      if (partial)
+      {
+        SynthParams& q = scenes[1].Vol->Params;
+        q.Border = 0;
+        q.XMax = 0.5;
+        q.YMax = 0.35;
+      }
       const std::string label = "viewports frame " + std::to_string(frame + 1);
       Frame ref, out;
       RenderPair(rw, scenes, ref, out);
@@ -1051,7 +1061,7 @@ int TestAttributedVolumeDisplay(int, char*[])
       {
         const Counts n = VerifyScene(scenes[k], true, ref, out, covered, label);
         Check(n.Bad == 0, label + " " + scenes[k].Name + ": wrong pixels");
-        Check(n.Border > 50 && n.Front > 20 && n.Behind > 20,
+        Check((n.Border > 50 || (partial && k == 1)) && n.Front > 20 && n.Behind > 20,
           label + " " + scenes[k].Name + ": too few pixels checked");
       }
       VerifyUncovered(ref, out, covered, label);

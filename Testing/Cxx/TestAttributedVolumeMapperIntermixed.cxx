@@ -11,12 +11,14 @@
 #include "vtkActor.h"
 #include "vtkActor2D.h"
 #include "vtkCamera.h"
+#include "vtkCullerCollection.h"
 #include "vtkCylinderSource.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPlaneSource.h"
 #include "vtkPointData.h"
+#include "vtkPolyData.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkPolyDataMapper2D.h"
 #include "vtkProperty.h"
@@ -142,9 +144,31 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   wall->VisibilityOff();
   win->Render();
   check(!mapper->GetLastDepthRead(), "the volume alone (the actors hidden) reads no depth");
-  // And its frame is still right: the depth written is the headless frame's, 1 elsewhere.
-  std::vector<float> solo(300 * 300);
-  win->GetZbufferData(0, 0, 299, 299, solo.data());
+  check(mapper->GetFrameMemorySize() == 300u * 300u * 48u, "and keeps no depth buffers");
+  // Its frame is the one a read would give: an empty actor (drawing nothing, but rendered)
+  // forces the read; colour and depth must stay the same, bit for bit.
+  auto buffers = [&win](std::vector<float>& z, std::vector<unsigned char>& rgb) {
+    z.resize(300 * 300);
+    win->GetZbufferData(0, 0, 299, 299, z.data());
+    unsigned char* pixels = win->GetPixelData(0, 0, 299, 299, 0);
+    rgb.assign(pixels, pixels + 300 * 300 * 3);
+    delete[] pixels;
+  };
+  std::vector<float> solo, forced;
+  std::vector<unsigned char> soloRgb, forcedRgb;
+  buffers(solo, soloRgb);
+  vtkNew<vtkPolyData> nothing;
+  vtkNew<vtkPolyDataMapper> nothingMapper;
+  nothingMapper->SetInputData(nothing);
+  vtkNew<vtkActor> empty;
+  empty->SetMapper(nothingMapper);
+  ren->AddActor(empty);
+  ren->GetCullers()->RemoveAllItems(); // the frustum culler drops a prop without bounds
+  win->Render();
+  check(mapper->GetLastDepthRead(), "an empty actor rendered before the volume makes it read");
+  buffers(forced, forcedRgb);
+  check(solo == forced && soloRgb == forcedRgb, "the frame without the read equals the frame with it");
+  ren->RemoveActor(empty);
   int soloMismatches = 0;
   for (int p = 0; p < 300 * 300; ++p)
   {
@@ -152,18 +176,31 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   }
   std::printf("volume alone: %d depth mismatches\n", soloMismatches);
   check(soloMismatches < 20, "the volume alone writes its own depth");
-  vtkNew<vtkPolyDataMapper2D> overlayMapper; // 2D actors are drawn after the volumes
+  // A 2D actor may draw 3D parts in the opaque pass (a caption's leader): it counts.
+  vtkNew<vtkPolyDataMapper2D> overlayMapper;
   overlayMapper->SetInputConnection(plane->GetOutputPort());
   vtkNew<vtkActor2D> overlay;
   overlay->SetMapper(overlayMapper);
   ren->AddActor2D(overlay);
   win->Render();
-  check(!mapper->GetLastDepthRead(), "a 2D actor does not make the depth read");
+  check(mapper->GetLastDepthRead(), "a 2D actor makes the depth read");
+  ren->RemoveActor2D(overlay);
+  win->Render();
+  check(!mapper->GetLastDepthRead(), "without it, no read again");
   ren->PreserveDepthBufferOn();
   win->Render();
   check(mapper->GetLastDepthRead(), "a renderer that preserves the depth buffer makes it read");
   ren->PreserveDepthBufferOff();
-  // A second attributed volume: each may have drawn before the other, so both read.
+  win->EraseOff();
+  win->Render();
+  check(mapper->GetLastDepthRead(), "a window that does not erase makes it read");
+  win->EraseOn();
+  ren->EraseOff();
+  win->Render();
+  check(mapper->GetLastDepthRead(), "a renderer that does not erase makes it read");
+  ren->EraseOn();
+  // A second attributed volume: the first renders before it (and reads nothing), the second
+  // after the first (and reads).
   vtkNew<vtkAttributedVolumeMapper> second;
   second->SetInputConnection(src->GetOutputPort());
   second->SetObjectTable(table);
@@ -172,6 +209,6 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   other->SetPosition(0, -60, 0);
   ren->AddVolume(other);
   win->Render();
-  check(mapper->GetLastDepthRead() && second->GetLastDepthRead(), "two volumes both read the depth");
+  check(!mapper->GetLastDepthRead() && second->GetLastDepthRead(), "of two volumes the second reads the depth");
   return ok && result == vtkRegressionTester::PASSED ? EXIT_SUCCESS : EXIT_FAILURE;
 }
