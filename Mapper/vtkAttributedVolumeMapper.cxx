@@ -864,8 +864,8 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
 bool DepthMayHoldGeometry(vtkRenderer* ren)
 {
   vtkRenderWindow* win = ren->GetRenderWindow();
-  return !win || !win->GetErase() || !ren->GetErase() || ren->GetPreserveDepthBuffer() || ren->GetPass() ||
-    ren->GetNumberOfPropsRendered() > 0;
+  return !win || !win->GetErase() || !ren->GetErase() || ren->GetPreserveDepthBuffer() ||
+    ren->GetPass() || ren->GetNumberOfPropsRendered() > 0;
 }
 
 /// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
@@ -1241,8 +1241,10 @@ vtkTypeUInt64 vtkAttributedVolumeMapper::GetExtraMemorySize() const
 vtkTypeUInt64 vtkAttributedVolumeMapper::GetFrameMemorySize() const
 {
   const Internals& impl = *this->Impl;
-  return impl.Color.size() + (impl.Depth.size() + impl.DepthLimit.size() + impl.WindowDepth.size()) * sizeof(float) +
-    impl.Position.size() * sizeof(double) + impl.Normal.size() * sizeof(float) + impl.Label.size() * sizeof(std::int32_t);
+  const std::size_t floats =
+    impl.Depth.size() + impl.DepthLimit.size() + impl.WindowDepth.size() + impl.Normal.size();
+  return impl.Color.size() + floats * sizeof(float) + impl.Position.size() * sizeof(double) +
+    impl.Label.size() * sizeof(std::int32_t);
 }
 
 vtkTypeUInt64 vtkAttributedVolumeMapper::GetLastNumberOfEmptySamples() const

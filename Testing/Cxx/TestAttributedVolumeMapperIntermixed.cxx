@@ -167,7 +167,7 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   win->Render();
   check(mapper->GetLastDepthRead(), "an empty actor rendered before the volume makes it read");
   buffers(forced, forcedRgb);
-  check(solo == forced && soloRgb == forcedRgb, "the frame without the read equals the frame with it");
+  check(solo == forced && soloRgb == forcedRgb, "the frame without the read equals the read's");
   ren->RemoveActor(empty);
   int soloMismatches = 0;
   for (int p = 0; p < 300 * 300; ++p)
@@ -209,6 +209,7 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   other->SetPosition(0, -60, 0);
   ren->AddVolume(other);
   win->Render();
-  check(!mapper->GetLastDepthRead() && second->GetLastDepthRead(), "of two volumes the second reads the depth");
+  check(!mapper->GetLastDepthRead() && second->GetLastDepthRead(),
+    "of two volumes the second reads the depth");
   return ok && result == vtkRegressionTester::PASSED ? EXIT_SUCCESS : EXIT_FAILURE;
 }
