@@ -718,7 +718,12 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
 
   vtkCamera* cam = ren->GetActiveCamera();
   frame.Camera.WorldToNdc = ToGlm(cam->GetCompositeProjectionTransformMatrix(aspect, -1, 1));
-  frame.Camera.NdcToWorld = glm::inverse(frame.Camera.WorldToNdc);
+  // The inverse from the inverses of its factors, not of the product: when the near plane is
+  // tiny against the eye's distance from the origin (VTK's ResetCameraClippingRange puts it at
+  // 1e-20 when everything is behind the camera) the product's depth rows round to multiples
+  // of each other, and its inverse is not finite, where the factors' inverses are.
+  frame.Camera.NdcToWorld = glm::inverse(ToGlm(cam->GetViewTransformMatrix())) *
+    glm::inverse(ToGlm(cam->GetProjectionTransformMatrix(aspect, -1, 1)));
   frame.Camera.Parallel = cam->GetParallelProjection() != 0;
   double cp[3];
   cam->GetPosition(cp);

@@ -5,6 +5,8 @@
 #include "avolDispatch.h"
 #include "avolKernels.h"
 
+#include <glm/gtc/matrix_access.hpp>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -304,22 +306,28 @@ void RayCaster::PrepareFootprint()
   // unit normal toward the far plane and `offset` its distance from the origin, a point x of
   // the ray has t dot(d, n) = dot(n, x) - offset. The box's least value of that linear
   // function is at a corner.
-  const dmat4& n2w = f.Camera.NdcToWorld;
-  const dvec3 a = detail::Unproject(n2w, -1, -1, -1), b = detail::Unproject(n2w, 1, -1, -1),
-              c = detail::Unproject(n2w, -1, 1, -1), far = detail::Unproject(n2w, 0, 0, 1);
-  dvec3 n = glm::cross(b - a, c - a);
+  // The near plane is z_ndc = -1, i.e. (row 2 + row 3 of WorldToNdc) . (x, 1) = 0, for both
+  // projections. (Its corners may not tell: with a near distance of 1e-20, as VTK resets the
+  // clipping range when everything is behind the camera, they round to the eye.)
+  // n points along the view: the way w grows (perspective: w is the distance along it), or
+  // z_ndc (parallel, where w is 1).
+  const dmat4& w2n = f.Camera.WorldToNdc;
+  const glm::dvec4 plane = glm::row(w2n, 2) + glm::row(w2n, 3);
+  const dvec3 w3(glm::row(w2n, 3)), forward = glm::length(w3) > 0 ? w3 : dvec3(glm::row(w2n, 2));
+  dvec3 n(plane);
   const double len = glm::length(n);
-  if (!(len > 0) || !std::isfinite(len))
+  if (!(len > 0) || !std::isfinite(len) || !std::isfinite(plane.w) || !(glm::dot(n, forward) != 0))
   {
     this->Footprint.assign(this->Footprint.size(), -std::numeric_limits<float>::infinity()); // no bound
     return;
   }
   n /= len;
-  if (glm::dot(n, far - a) < 0)
+  double offset = -plane.w / len;
+  if (glm::dot(n, forward) < 0)
   {
     n = -n;
+    offset = -offset;
   }
-  const double offset = glm::dot(n, a);
   this->FootprintNormal = n;
   const dmat4 toNdc = f.Camera.WorldToNdc * f.IndexToWorld;
   // Both the depth and the homogeneous projection are affine in the index-space point: at a

@@ -560,6 +560,55 @@ int TestAttributedVolumeMapperStability(int, char*[])
       "no output image refused");
   }
 
+  // A camera turned away from the volume: VTK's ResetCameraClippingRange then puts the near
+  // plane at about 1e-20, where the composite projection's inverse is not finite and the near
+  // plane's corners round to the eye. The frame is background without an error, and the
+  // footprint still culls every ray (none is built), perspective and parallel.
+  {
+    vtkNew<vtkShortArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(40, 40, 40, 13.1, gray, labels, -1000, 1000);
+    double nearest = 0;
+    for (bool parallel : { false, true })
+    {
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 0, 1000, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image, parallel);
+      vtkCamera* cam = r.Ren->GetActiveCamera();
+      // Far from the origin, as an image in scanner coordinates is: the eye's distance swamps
+      // the near plane's in the composite matrix.
+      r.Prop->SetPosition(600, -400, 300);
+      double p[3], f[3];
+      cam->SetPosition(cam->GetPosition()[0] + 600, cam->GetPosition()[1] - 400, cam->GetPosition()[2] + 300);
+      cam->SetFocalPoint(cam->GetFocalPoint()[0] + 600, cam->GetFocalPoint()[1] - 400, cam->GetFocalPoint()[2] + 300);
+      cam->GetPosition(p);
+      cam->GetFocalPoint(f);
+      const double away[3] = { 2 * p[0] - f[0], 2 * p[1] - f[1], 2 * p[2] - f[2] };
+      cam->SetFocalPoint(away);
+      r.Ren->ResetCameraClippingRange();
+      double range[2];
+      cam->GetClippingRange(range);
+      nearest = parallel ? nearest : range[0];
+      const std::string what = std::string("turned away, ") + (parallel ? "parallel" : "perspective");
+      const Result res = RenderAndCheck(r, what, 64);
+      int background = 0;
+      if (res.Rendered)
+      {
+        auto* dep = vtkFloatArray::SafeDownCast(res.Image->GetPointData()->GetArray("Depth"));
+        for (vtkIdType k = 0; dep && k < dep->GetNumberOfValues(); ++k)
+          background += dep->GetValue(k) >= 1.f;
+      }
+      EXPECT(res.Rendered && r.Errors->Errors == 0 && background == 64 * 64,
+        "%s (near %g, far %g): background without an error (%d of %d pixels, %d errors)", what.c_str(),
+        range[0], range[1], background, 64 * 64, r.Errors->Errors);
+      EXPECT(r.Mapper->GetLastNumberOfCulledRays() == 64u * 64u, "%s: every ray culled (%llu)", what.c_str(),
+        static_cast<unsigned long long>(r.Mapper->GetLastNumberOfCulledRays()));
+    }
+    std::printf("%-48s background, no error, every ray culled (near %g)\n", "camera turned away",
+      nearest);
+  }
+
   // Determinism: bit-identical images for 1, 2 and 8 threads, and between runs; with every
   // effect of the effects issue that changes the per-pixel work (shadows, transparency).
   {
