@@ -808,11 +808,15 @@ struct Peers
     }
   }
 
-  /// Renders one frame of a peer; fills `out` (labels: `label` where hit) when given.
+  /// Renders one frame of a peer; fills `out` (labels: `label` where hit) when given. Returns
+  /// the frame time: the window frame (Render + glFinish) of the OpenGL peers, whose work is
+  /// the window's; the renderer's time of the FixedPoint mapper, whose work is done on the CPU
+  /// within Render, like our headless frame (without the window's own OpenGL work).
   double Render(Kind k, vtkCamera* cam, int w, int h, int label, Image* out)
   {
     this->Gl->Show(this->PropOf(k));
-    const double ms = this->Gl->Render(cam, w, h);
+    const double frame = this->Gl->Render(cam, w, h);
+    const double ms = k == Kind::FixedPoint ? 1000.0 * this->Gl->Renderer->GetLastRenderTimeInSeconds() : frame;
     if (!out)
     {
       return ms;
@@ -1828,8 +1832,9 @@ void WriteMarkdown(const Context& ctx, const std::string& path, const std::strin
        "- Frame time: median of "
     << std::max(5, ctx.Opt->Frames)
     << " frames after one warm-up, the rows of a view interleaved frame by frame; the mapper on "
-       "its headless path (RenderToImage, wall time of the call), the peers in an offscreen "
-       "render window (Render + glFinish). x DDA: ratio to the classical voxel DDA of the same "
+       "its headless path (RenderToImage, wall time of the call); the FixedPoint mapper: its "
+       "renderer's time in an offscreen window (its CPU work, without the window's own OpenGL "
+       "work); the OpenGL peers: the window frame (Render + glFinish). x DDA: ratio to the classical voxel DDA of the same "
        "view in the same run. The machine is shared with other work: times are indicative, the "
        "ratios less so than the absolute values.\n"
        "- Position error (voxel) and normal error (deg) per hit pixel against the exact surface "
