@@ -161,6 +161,12 @@ void View(vtkCamera* cam, const double centre[3], double azimuth)
   cam->OrthogonalizeViewUp();
 }
 
+/// View k of the head's camera path of `frames` views: azimuth -60 to 60 degrees.
+void PathView(vtkCamera* cam, const double centre[3], int k, int frames)
+{
+  View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+}
+
 double PeakRssMiB()
 {
   rusage u;
@@ -221,7 +227,7 @@ int main(int argc, char* argv[])
     std::vector<double> a;
     for (int k = 0; k < frames; ++k)
     {
-      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      PathView(cam, centre, k, frames);
       a.push_back(frame());
     }
     std::printf("head median %.2f ms (%d^2, %d views, %d threads, %s)\n", Median(a), size, frames,
@@ -260,7 +266,7 @@ int main(int argc, char* argv[])
     bool same = true;
     for (int k = 0; k < frames; ++k)
     {
-      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      PathView(cam, centre, k, frames);
       // The two window frames first, in turn first (a view's first frame meets cold caches),
       // then our headless frame and its oracle frame.
       for (int turn = 0; turn < 2; ++turn)
@@ -356,7 +362,7 @@ int main(int argc, char* argv[])
     vtkNew<vtkImageData> hints;
     for (int k = 0; k < frames; ++k)
     {
-      View(cam, centre, -60 + 120.0 * k / std::max(frames - 1, 1));
+      PathView(cam, centre, k, frames);
       defaults();
       const double t = ours.Frame(cam, size, size);
       base.push_back(t);

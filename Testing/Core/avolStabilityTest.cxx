@@ -1589,9 +1589,9 @@ TEST(Randomized, OracleNeverChangesAnImage)
   // of its first hit in the same view) must not change the image. Hard cases: hits that are a
   // sample itself (unbracketed roots, which the linear and bisection locators keep at the
   // sample, and every hit of the None locator), whose ray parameter comes back through world
-  // coordinates, far from the origin too;
-  // cut faces where the near plane or a clipping plane starts a segment inside an object; hits
-  // on the far plane (window depth 1, the background's); rays ended by opaque geometry.
+  // coordinates, far from the origin too; cut faces where the near plane, a clipping plane or
+  // the face of a single-sample axis starts a segment inside an object; hits on the far plane
+  // (window depth 1, the background's); rays ended by opaque geometry.
   const int iterations = StressIterations(150);
   std::mt19937_64 rng(1729);
   std::uniform_real_distribution<double> u(0.0, 1.0);
