@@ -358,6 +358,7 @@ int main(int argc, char* argv[])
         this->Steps += x->GetLastNumberOfRefinementSteps() / n;
       }
     } full, oracle;
+    double stage[vtkAttributedVolumeMapper::NUMBER_OF_STAGES] = {};
     std::vector<double> base;
     vtkNew<vtkImageData> hints;
     for (int k = 0; k < frames; ++k)
@@ -381,6 +382,11 @@ int main(int argc, char* argv[])
         v.Steps += m->GetLastNumberOfRefinementSteps() / double(frames);
         defaults();
       }
+      m->StageTimingOn();
+      ours.Frame(cam, size, size);
+      for (int k = 0; k < vtkAttributedVolumeMapper::NUMBER_OF_STAGES; ++k)
+        stage[k] += std::max(m->GetLastStageFraction(k), 0.0) / frames;
+      m->StageTimingOff();
     }
     std::printf("## Where the head frame's time goes (%d^2, %d views)\n\n", size, frames);
     std::printf("The default frame (bisection 1e-3, B-spline gradient, trilinear gray values, skipping): "
@@ -390,11 +396,17 @@ int main(int argc, char* argv[])
     std::printf("| change | ratio to the default | hits | full samples | refinement steps |\n|---|---|---|---|---|\n");
     for (const Variant& v : variants)
       std::printf("| %s | %.2f | %.0f | %.0f | %.0f |\n", v.Name, Median(v.Ratio), v.Hits, v.Samples, v.Steps);
-    std::printf("\nWork per frame, mean over the views:\n\n| frame | rays | culled by the footprint | hits | "
-                "full samples | empty samples | leaps | refinement steps |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf("\nWork per frame, mean over the views (the oracle does not cast a ray that found nothing):"
+                "\n\n| frame | rays | culled by the footprint | hits | cast, no hit | full samples | "
+                "empty samples | leaps | refinement steps |\n|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& w : { std::make_pair("default", full), std::make_pair("oracle", oracle) })
-      std::printf("| %s | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f |\n", w.first, w.second.Rays,
-        w.second.Culled, w.second.Hits, w.second.Samples, w.second.Empty, w.second.Leaps, w.second.Steps);
+      std::printf("| %s | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f |\n", w.first, w.second.Rays,
+        w.second.Culled, w.second.Hits, w.second.Rays - w.second.Culled - w.second.Hits, w.second.Samples,
+        w.second.Empty, w.second.Leaps, w.second.Steps);
+    std::printf("\nThe default frame's stages (StageTiming: the cycles of one ray in 16, mean over the views; "
+                "the clocks' own cost is charged to the stages they split):\n\n| stage | share |\n|---|---|\n");
+    for (int k = 0; k < vtkAttributedVolumeMapper::NUMBER_OF_STAGES; ++k)
+      std::printf("| %s | %.1f %% |\n", vtkAttributedVolumeMapper::GetStageName(k), 100.0 * stage[k]);
     std::printf("\n");
   }
   View(cam, centre, -35);
