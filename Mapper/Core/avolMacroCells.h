@@ -94,14 +94,15 @@ public:
   {
     std::uint16_t Lo[3], Hi[3];
     /// The index-space box holding every sample position whose interpolation cell lies in the
-    /// box's cells (a sample of cell c lies in [c Size, (c + 1) Size]), with a voxel to spare
-    /// for any rounding.
+    /// box's cells (a sample of cell c lies in [c Size, (c + 1) Size]), with Spare to spare
+    /// for rounding: a ray's sample positions are exact to about 1e-10 voxel.
+    static constexpr double Spare = 1.0 / 64;
     void IndexBounds(double lo[3], double hi[3]) const
     {
       for (int a = 0; a < 3; ++a)
       {
-        lo[a] = double(this->Lo[a]) * Size - 1.0;
-        hi[a] = double(this->Hi[a] + 1) * Size + 1.0;
+        lo[a] = double(this->Lo[a]) * Size - Spare;
+        hi[a] = double(this->Hi[a] + 1) * Size + Spare;
       }
     }
   };

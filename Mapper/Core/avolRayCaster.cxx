@@ -334,7 +334,7 @@ void RayCaster::PrepareFootprint()
   // box's corner lo + (bits) * edges they are the value at lo plus the edges' increments.
   const dvec3 depthGradient = glm::transpose(dmat3(f.IndexToWorld)) * n;
   const double depthAtZero = glm::dot(n, dvec3(f.IndexToWorld[3])) - offset;
-  // Rounding of the projection and of the bound: a pixel and half a voxel to spare.
+  // Rounding of the depth bound: half a voxel to spare.
   const double slack = 0.5 * this->VoxelSize;
   for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
   {
@@ -412,10 +412,17 @@ void RayCaster::PrepareFootprint()
       {
         continue; // off the image (or not finite)
       }
-      i0 = int(std::max(std::floor(x0) - 1, 0.0));
-      i1 = int(std::min(std::ceil(x1) + 1, f.Width - 1.0));
-      j0 = int(std::max(std::floor(y0) - 1, 0.0));
-      j1 = int(std::min(std::ceil(y1) + 1, f.Height - 1.0));
+      // The pixels whose centre (i, j) lies in the box's image, with a thousandth of a pixel
+      // to spare for rounding (the projection and the rays agree to about 1e-10 pixel).
+      constexpr double spare = 1e-3;
+      i0 = int(std::max(std::ceil(x0 - spare), 0.0));
+      i1 = int(std::min(std::floor(x1 + spare), f.Width - 1.0));
+      j0 = int(std::max(std::ceil(y0 - spare), 0.0));
+      j1 = int(std::min(std::floor(y1 + spare), f.Height - 1.0));
+      if (i1 < i0 || j1 < j0)
+      {
+        continue; // between pixel centres: no ray meets the box
+      }
     }
     // Stored as a float, rounded down (and never beyond the float range).
     const double bound = std::isfinite(depth) ? depth - slack - 1e-9 * std::fabs(depth) : -inf;

@@ -92,7 +92,7 @@ public:
   /// in inactive cells, which the march would leap anyway, so the ray may start there, and a
   /// ray of a tile at +inf is background without being cast. Made by Prepare for every frame
   /// with empty-space skipping; empty (no bound) without.
-  static constexpr int FootprintTile = 8;
+  static constexpr int FootprintTile = 4;
   std::vector<float> Footprint;
   int FootprintTiles[2] = { 0, 0 };
   dvec3 FootprintNormal{ 0.0 };
