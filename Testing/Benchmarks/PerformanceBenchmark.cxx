@@ -384,8 +384,8 @@ int main(int argc, char* argv[])
       }
       m->StageTimingOn();
       ours.Frame(cam, size, size);
-      for (int k = 0; k < vtkAttributedVolumeMapper::NUMBER_OF_STAGES; ++k)
-        stage[k] += std::max(m->GetLastStageFraction(k), 0.0) / frames;
+      for (int s = 0; s < vtkAttributedVolumeMapper::NUMBER_OF_STAGES; ++s)
+        stage[s] += std::max(m->GetLastStageFraction(s), 0.0) / frames;
       m->StageTimingOff();
     }
     std::printf("## Where the head frame's time goes (%d^2, %d views)\n\n", size, frames);
