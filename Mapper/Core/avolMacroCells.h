@@ -25,7 +25,7 @@
 // it is inactive, so a ray may leave the whole (2d - 1)^3 block of cells in one step.
 //
 // For the image-space footprint (RayCaster), the active cells are also summarized as boxes:
-// per block of BlockSize^3 cells, the bounds of its active cells, widened by a voxel.
+// per block of BlockSize^3 cells, the bounds of its active cells.
 #ifndef avolMacroCells_h
 #define avolMacroCells_h
 
@@ -94,14 +94,16 @@ public:
   {
     std::uint16_t Lo[3], Hi[3];
     /// The index-space box holding every sample position whose interpolation cell lies in the
-    /// box's cells (a sample of cell c lies in [c Size, (c + 1) Size]), with Spare to spare
-    /// for rounding: a ray's sample positions are exact to about 1e-10 voxel.
+    /// box's cells, with Spare to spare for rounding (a ray's sample positions are exact to
+    /// about 1e-10 voxel). A sample of cell c lies in [c Size, (c + 1) Size], except in the
+    /// first cell along an axis, which also holds the samples of the domain below 0
+    /// (`domainLo`: -0.5 on a single-sample axis), whose base voxel is clamped to 0.
     static constexpr double Spare = 1.0 / 64;
-    void IndexBounds(double lo[3], double hi[3]) const
+    void IndexBounds(const double domainLo[3], double lo[3], double hi[3]) const
     {
       for (int a = 0; a < 3; ++a)
       {
-        lo[a] = double(this->Lo[a]) * Size - Spare;
+        lo[a] = (this->Lo[a] == 0 ? std::min(domainLo[a], 0.0) : double(this->Lo[a]) * Size) - Spare;
         hi[a] = double(this->Hi[a] + 1) * Size + Spare;
       }
     }

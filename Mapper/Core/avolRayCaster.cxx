@@ -339,7 +339,7 @@ void RayCaster::PrepareFootprint()
   for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
   {
     double lo[3], hi[3];
-    box.IndexBounds(lo, hi);
+    box.IndexBounds(this->DomainLo, lo, hi);
     const dvec3 lo3(lo[0], lo[1], lo[2]);
     const glm::dvec4 h0 = toNdc * glm::dvec4(lo3, 1.0);
     const double d0 = glm::dot(depthGradient, lo3) + depthAtZero;

@@ -396,7 +396,8 @@ int main(int argc, char* argv[])
     std::printf("| change | ratio to the default | hits | full samples | refinement steps |\n|---|---|---|---|---|\n");
     for (const Variant& v : variants)
       std::printf("| %s | %.2f | %.0f | %.0f | %.0f |\n", v.Name, Median(v.Ratio), v.Hits, v.Samples, v.Steps);
-    std::printf("\nWork per frame, mean over the views (the oracle does not cast a ray that found nothing):"
+    std::printf("\nWork per frame, mean over the views (every object is opaque: a ray hits once at most, so "
+                "rays - culled - hits were cast and found nothing; the oracle does not cast those):"
                 "\n\n| frame | rays | culled by the footprint | hits | cast, no hit | full samples | "
                 "empty samples | leaps | refinement steps |\n|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& w : { std::make_pair("default", full), std::make_pair("oracle", oracle) })

@@ -1432,8 +1432,8 @@ TEST(Skipping, ImageFootprintCullsBackgroundRaysAndChangesNothing)
         }
       }
     }
-    // Not far either (world units; a box's nearest corner is a few voxels before the entry of
-    // most rays, and the box has a voxel of margin).
+    // Not far either (world units: a box's nearest corner is a few voxels before the entry of
+    // most rays).
     EXPECT_LT(slack, 8.0);
     f.Settings.EmptySpaceSkipping = false;
     const Image full = PrepareAndCast(rc, f);
@@ -1581,6 +1581,77 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   EXPECT_GT(leaps, 1000u);
   EXPECT_GT(empty, 10000u);
   EXPECT_GT(hits, 20000u);
+}
+
+TEST(Randomized, SkippingNeverChangesAnImageOfASmallOrThinGrid)
+{
+  // Grids of 1 to 20 samples per axis, often with an axis of one sample (a 2D image: its
+  // domain is the slab [-0.5, 0.5], whose lower half lies below the first macro-cell's voxels)
+  // or two; rotated, anisotropic and sheared voxels; cameras edge-on, face-on and oblique,
+  // zoomed far in, images of 1 to 3 pixels, clipping planes. The image with skipping (the
+  // footprint's culling and late start included) equals the image without it, bit for bit.
+  // A footprint whose boxes ignored the slab below 0 failed 40 checks at 150 scenes.
+  const int iterations = StressIterations(150);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  std::uint64_t hits = 0, culled = 0;
+  for (int iter = 0; iter < iterations; ++iter)
+  {
+    int n[3] = { 1 + pick(20), 1 + pick(20), 1 + pick(20) };
+    if (pick(2) == 0)
+      n[pick(3)] = 1;
+    if (pick(4) == 0)
+      n[pick(3)] = 2;
+    dmat4 i2w = glm::rotate(dmat4(1.0), 6.3 * u(rng), glm::normalize(dvec3(u(rng), u(rng), u(rng)) + 0.01)) *
+      glm::scale(dmat4(1.0), dvec3(0.3 + 2 * u(rng), 0.3 + 2 * u(rng), 0.3 + 2 * u(rng)));
+    if (pick(3) == 0)
+      i2w[1][0] += 0.3 * (u(rng) - 0.5); // sheared
+    Data d(n[0], n[1], n[2], ScalarType::Float32, LabelType::UInt8, i2w);
+    const dvec3 c0(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]);
+    const double r0 = 1 + 5 * u(rng);
+    d.FillIndex([&](int i, int j, int k) { return glm::length(dvec3(i, j, k) - c0) < r0 ? 200.0 : 20.0; },
+      [&](int i, int j, int k) -> std::int64_t { return glm::length(dvec3(i, j, k) - c0) < r0 + 1 ? 1 : 0; });
+    Frame f = d.MakeFrame();
+    f.Objects = { pick(4) ? Threshold(1, 100, 1e9) : Manual(1) };
+    f.Settings.SampleDistance = (0.05 + 0.6 * u(rng)) * d.MinSpacing();
+    f.Settings.Kernel = pick(4) ? Reconstruction::Trilinear : Reconstruction::CubicBSpline;
+    const dvec3 centre = d.World(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
+    double radius = 0;
+    for (int a = 0; a < 3; ++a)
+      radius = std::max(radius, 0.5 * (n[a] + 1) * d.Spacing(a));
+    dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    if (pick(3) == 0)
+    {
+      dvec3 e(0.0);
+      e[pick(3)] = pick(2) ? 1 : -1; // along a grid axis: edge-on or face-on to a slab
+      dir = glm::normalize(dvec3(i2w * glm::dvec4(e, 0.0)));
+    }
+    const int w = pick(5) == 0 ? 1 + pick(3) : 16 + pick(60), h = pick(5) == 0 ? 1 + pick(3) : 16 + pick(60);
+    const double zoom = pick(3) == 0 ? 0.02 + 0.2 * u(rng) : 0.5 + u(rng);
+    const dvec3 target = centre + radius * dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    if (pick(2))
+      Parallel(f, target - 2.0 * radius * dir, target, zoom * radius, zoom * radius * h / w, w, h,
+        pick(2) ? 0.0 : 2.0 * radius * u(rng), 4.0 * radius);
+    else
+      Perspective(f, target - (pick(2) ? 2.5 : 0.4 * u(rng)) * radius * dir, target, zoom * 60,
+        pick(2) ? 1e-3 * radius : radius * u(rng), 6 * radius, w, h);
+    if (pick(5) == 0)
+    {
+      const dvec3 normal = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+      f.ClippingPlanes.push_back(ClipPlane{ normal, -glm::dot(normal, centre) + 0.3 * radius * (u(rng) - 0.5) });
+    }
+    SCOPED_TRACE("scene " + std::to_string(iter));
+    RayCaster rc;
+    const Image skipped = PrepareAndCast(rc, f);
+    f.Settings.EmptySpaceSkipping = false;
+    const Image full = PrepareAndCast(rc, f);
+    ExpectBitIdentical(skipped, full, "skipping changes nothing");
+    hits += full.Stats.Hits;
+    culled += skipped.Stats.CulledRays;
+  }
+  EXPECT_GT(hits, 20000u);
+  EXPECT_GT(culled, 20000u);
 }
 
 TEST(Randomized, OracleNeverChangesAnImage)
