@@ -348,6 +348,14 @@ void Perspective(Frame& f, dvec3 eye, dvec3 target, double fovyDegrees, double n
   SetHeadlight(f, eye, target);
 }
 
+/// A clipping plane of random orientation within 0.15 radius of `centre`; `u` draws uniform
+/// numbers in [0, 1).
+void AddRandomClipPlane(Frame& f, const dvec3& centre, double radius, const std::function<double()>& u)
+{
+  const dvec3 normal = glm::normalize(dvec3(u() - 0.5, u() - 0.5, u() - 0.5));
+  f.ClippingPlanes.push_back(ClipPlane{ normal, -glm::dot(normal, centre) + 0.3 * radius * (u() - 0.5) });
+}
+
 /// One pixel whose ray starts exactly at `origin` (world) and runs along `dir` for `length`.
 void SingleRay(Frame& f, dvec3 origin, dvec3 dir, double length)
 {
@@ -1637,10 +1645,7 @@ TEST(Randomized, SkippingNeverChangesAnImageOfASmallOrThinGrid)
       Perspective(f, target - (pick(2) ? 2.5 : 0.4 * u(rng)) * radius * dir, target, zoom * 60,
         pick(2) ? 1e-3 * radius : radius * u(rng), 6 * radius, w, h);
     if (pick(5) == 0)
-    {
-      const dvec3 normal = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
-      f.ClippingPlanes.push_back(ClipPlane{ normal, -glm::dot(normal, centre) + 0.3 * radius * (u(rng) - 0.5) });
-    }
+      AddRandomClipPlane(f, centre, radius, [&] { return u(rng); });
     SCOPED_TRACE("scene " + std::to_string(iter));
     RayCaster rc;
     const Image skipped = PrepareAndCast(rc, f);
@@ -1743,10 +1748,7 @@ TEST(Randomized, OracleNeverChangesAnImage)
       f.DepthLimit = geometry.data();
     }
     if (pick(4) == 0)
-    {
-      const dvec3 nrm = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
-      f.ClippingPlanes.push_back(ClipPlane{ nrm, -glm::dot(nrm, centre) + 0.3 * radius * (u(rng) - 0.5) });
-    }
+      AddRandomClipPlane(f, centre, radius, [&] { return u(rng); });
     SCOPED_TRACE("scene " + std::to_string(iter));
     RayCaster rc;
     const Image full = PrepareAndCast(rc, f);
