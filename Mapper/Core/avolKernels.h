@@ -73,6 +73,10 @@ public:
     {
       this->CellHi[a] = std::max(this->Dims[a] - 2, 0);
     }
+    if (f.Settings.Shadows)
+    {
+      this->Visibility.resize(f.Lights.size());
+    }
   }
 
   void RenderPixel(int i, int j, const Buffers& out, Statistics& st) const
@@ -123,6 +127,9 @@ private:
   float AttributeLevel = 0.5f; // RenderSettings::AttributeThreshold
   bool Skipping = true;
   bool Fine = true; // samples in cells where nothing can classify are not interpolated
+  // The shadow transmittance of each light at the surface being shaded (with shadows). One
+  // kernel object renders one tile on one thread: its own scratch, allocated once per tile.
+  mutable std::vector<float> Visibility;
 
   int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
 
@@ -465,7 +472,7 @@ private:
           {
             ++st.SkippedCells;
             const std::int64_t next = leap > 1 ? this->LeapExit(ray, inv, cell, leap, k0)
-                                               : this->WalkLeapable(ray, inv, cell, ci, k0, seg.T1, st);
+                                               : this->WalkLeapable(ray, seg, inv, cell, ci, k0, jEnd, st);
             j = std::max(j, next - 1); // the loop's ++j lands on `next`
             prev = nullptr;
             continue;
@@ -676,11 +683,12 @@ private:
   /// long as they are leapable the same way, and returns the first lattice index beyond them.
   /// One step per cell instead of one located sample per cell: most leaps near a surface are
   /// of one cell. The exit faces are those of LeapExit for a leap of 1, so every sample skipped
-  /// lies in a leapt cell (or within rounding of its face, which its margins cover). Stops at
-  /// a cell farther from the active ones (the main loop leaps its whole block) and at `tEnd`.
-  /// `cell` (index ci) is the cell the walk starts in; it is left at the cell where it stops.
-  std::int64_t WalkLeapable(const Ray& ray, const dvec3& inv, int cell[3], std::size_t ci,
-    std::int64_t k0, double tEnd, Statistics& st) const
+  /// lies in a leapt cell or on (within rounding of) the face the walk leaves by. Stops at a
+  /// cell farther from the active ones (the main loop leaps its whole block) and at the
+  /// segment's end. `cell` (index ci) is the cell the walk starts in; it is left at the cell
+  /// where it stops.
+  std::int64_t WalkLeapable(const Ray& ray, const Segment& seg, const dvec3& inv, int cell[3],
+    std::size_t ci, std::int64_t k0, std::int64_t jEnd, Statistics& st) const
   {
     const int* dims = this->RC.Cells.CellDims();
     const std::ptrdiff_t stride[3] = { 1, dims[0], std::ptrdiff_t(dims[0]) * dims[1] };
@@ -690,11 +698,13 @@ private:
       face[a] = this->ExitFace(ray, inv, cell, 1, a);
     }
     std::ptrdiff_t index = std::ptrdiff_t(ci);
+    // Whether the cell being left is active (leapable for its bits alone), see below.
+    bool leavingActive = this->RC.Cells.Leap(ci) == 0;
     for (;;)
     {
       const int a = face[0] < face[1] ? (face[0] < face[2] ? 0 : 2) : (face[1] < face[2] ? 1 : 2);
       const double t = face[a];
-      if (t < tEnd) // (beyond tEnd, the rest of the segment is leapt)
+      if (t < seg.T1) // (beyond the end, the rest of the segment is leapt)
       {
         // A finite face: the neighbour across it is inside the grid.
         const int step = ray.Dir[a] > 0 ? 1 : -1;
@@ -704,11 +714,32 @@ private:
         std::uint64_t bits;
         if (this->LeapFrom(std::size_t(index), cell, bits) == 1)
         {
+          leavingActive = this->RC.Cells.Leap(std::size_t(index)) == 0;
           ++st.SkippedCells;
           continue;
         }
       }
-      return this->FirstIndexAfter(t, k0);
+      const std::int64_t next = this->FirstIndexAfter(t, k0);
+      // A sample on the exit face belongs to the cell beyond it. Leaving an inactive cell,
+      // it may be leapt: its neighbourhood lies within that cell's margins. Leaving an active
+      // cell, whose bits tell only of its own interpolation cells, it may classify (its
+      // corners reach into the next cell): then it is taken. It is the last sample before
+      // `next` (FirstIndexAfter's index is at most one beyond the face's), or the one at
+      // the segment's end.
+      const std::int64_t last = std::min(next - 1, jEnd + 1);
+      if (leavingActive && last >= -1)
+      {
+        Cell c;
+        LocateBaseInside(ray.Origin + this->SampleT(last, k0, seg.T0, jEnd, seg.T1) * ray.Dir, this->CellHi, c.Base);
+        int at[3];
+        MacroCellOf(c, at);
+        std::uint64_t bits;
+        if (this->LeapFrom(this->RC.Cells.Index(at), at, bits) == 0)
+        {
+          return last;
+        }
+      }
+      return next;
     }
   }
 
@@ -732,12 +763,15 @@ private:
       Defer(*p1, q, qc.Base);
       return p1;
     }
+    // Located as the march locates its samples (LocateCellInside: on a single-sample axis
+    // the fraction is the clamped coordinate, which a B-spline value depends on by a rounding).
     if (j - 2 >= -1)
     {
-      this->Locate(b, ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir);
+      const dvec3 q2 = ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
+      this->Locate(b, q2, LocateCellInside(q2, this->CellHi));
       older = &b;
     }
-    this->Locate(*p1, q);
+    this->Locate(*p1, q, qc);
     p1->Class = this->Classify(*p1, older, clock, st);
     return p1;
   }
@@ -773,12 +807,11 @@ private:
       n = -vec3(ray.WorldDir);
     }
     const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
-    float visibility[16];
     const float* lit = nullptr;
     if (f.Settings.Shadows && !f.Lights.empty())
     {
       StageScope<Clock> scope(clock, StageShadows);
-      lit = this->Shadows(world, n, visibility, clock, st);
+      lit = this->Shadows(world, n, this->Visibility.data(), clock, st);
     }
     StageScope<Clock> scope(clock, StageShading);
     vec3 color = obj.Color;
@@ -811,8 +844,7 @@ private:
     const Frame& f = this->RC.F;
     // Leave the surface by a voxel along its normal, so the ray does not find it again.
     const dvec3 from = world + this->Voxel * dvec3(n);
-    const std::size_t lights = std::min<std::size_t>(f.Lights.size(), 16);
-    for (std::size_t l = 0; l < lights; ++l)
+    for (std::size_t l = 0; l < f.Lights.size(); ++l)
     {
       visibility[l] = 1.f;
       const LightDesc& light = f.Lights[l];
@@ -1166,7 +1198,10 @@ public:
     : RC(rc)
   {
     const Frame& f = rc.F;
-    this->Gray = static_cast<const G*>(f.Gray[0].Data);
+    for (int v = 0; v < f.NumberOfVolumes; ++v)
+    {
+      this->Gray[v] = static_cast<const G*>(f.Gray[v].Data);
+    }
     this->Labels = static_cast<const L*>(f.Labels.Data);
     this->Dims = f.Labels.Dims;
     for (int a = 0; a < 3; ++a)
@@ -1190,10 +1225,12 @@ public:
 
 private:
   const RayCaster& RC;
-  const G* Gray;
+  const G* Gray[Frame::MaxVolumes] = {}; // each object is classified on its own volume
   const L* Labels;
   const int* Dims;
   double Lo[3], Hi[3];
+
+  static bool Inside(const RayCaster::Object& o, float g) { return g >= o.Lower && g <= o.Upper; }
 
   template <class T>
   static T At(const T* d, const index_t inc[3], const int v[3])
@@ -1226,13 +1263,12 @@ private:
       const RayCaster::Object& obj = this->RC.Objects[o];
       if (o && obj.Drawn &&
         (obj.ColorClass ? VoxelColorInside(this->RC, obj, v)
-                        : (obj.Manual || (float(At(this->Gray, f.Gray[0].Inc, v)) >= obj.Lower &&
-                                            float(At(this->Gray, f.Gray[0].Inc, v)) <= obj.Upper))))
+                        : (obj.Manual || this->Inside(obj, float(At(this->Gray[obj.Volume], f.Gray[obj.Volume].Inc, v))))))
       {
         ++st.Hits;
         const dvec3 x = ray.Origin + tEnter * ray.Dir;
         vec3 n = seg.EntryNormal; // a cut face where the segment starts inside
-        if (enteredAxis >= 0 && !this->Normal(ray, v, enteredAxis, step, obj.Manual, n))
+        if (enteredAxis >= 0 && !this->Normal(ray, v, enteredAxis, step, obj, n))
         {
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);
@@ -1256,8 +1292,10 @@ private:
     return false;
   }
 
-  bool Normal(const Ray& ray, const int v[3], int axis, const int step[3], bool manual, vec3& n) const
+  bool Normal(const Ray& ray, const int v[3], int axis, const int step[3], const RayCaster::Object& obj, vec3& n) const
   {
+    const bool manual = obj.Manual;
+    const int volume = obj.Volume;
     vec3 grad(0.f);
     if (manual)
     {
@@ -1277,12 +1315,13 @@ private:
         hi[a] = std::min(v[a] + 1, this->Dims[a] - 1);
         if (hi[a] > lo[a])
         {
-          grad[a] = (float(At(this->Gray, f.Gray[0].Inc, hi)) - float(At(this->Gray, f.Gray[0].Inc, lo))) /
-            float(hi[a] - lo[a]);
+          const G* gray = this->Gray[volume];
+          const index_t* inc = f.Gray[volume].Inc;
+          grad[a] = (float(At(gray, inc, hi)) - float(At(gray, inc, lo))) / float(hi[a] - lo[a]);
         }
       }
     }
-    return WorldNormal(this->RC, grad, manual ? float(kFlatGradient) : this->RC.FlatGradient[0], ray.WorldDir, n);
+    return WorldNormal(this->RC, grad, manual ? float(kFlatGradient) : this->RC.FlatGradient[volume], ray.WorldDir, n);
   }
 };
 
@@ -1297,7 +1336,10 @@ public:
     : RC(rc)
   {
     const Frame& f = rc.F;
-    this->Gray = static_cast<const G*>(f.Gray[0].Data);
+    for (int v = 0; v < f.NumberOfVolumes; ++v)
+    {
+      this->Gray[v] = static_cast<const G*>(f.Gray[v].Data);
+    }
     this->Labels = static_cast<const L*>(f.Labels.Data);
     this->Dims = f.Labels.Dims;
   }
@@ -1316,7 +1358,7 @@ public:
 
 private:
   const RayCaster& RC;
-  const G* Gray;
+  const G* Gray[Frame::MaxVolumes] = {}; // each object is classified on its own volume
   const L* Labels;
   const int* Dims;
 
@@ -1334,16 +1376,16 @@ private:
       // The last sample is the ray's end itself (volume exit or opaque geometry).
       const dvec3 p = ray.Origin + (k > k1 ? seg.T1 : double(k) * dt) * ray.Dir;
       int v[3];
-      index_t lo = 0, go = 0;
+      index_t lo = 0;
       for (int a = 0; a < 3; ++a)
       {
         v[a] = std::min(std::max(int(std::floor(p[a] + 0.5)), 0), this->Dims[a] - 1);
         lo += v[a] * f.Labels.Inc[a];
-        go += v[a] * f.Gray[0].Inc[a];
       }
       const std::uint16_t o = ObjectOf(this->RC, this->Labels[lo]);
       const RayCaster::Object& obj = this->RC.Objects[o];
-      const float g = float(this->Gray[go]);
+      const VolumeView& gv = f.Gray[obj.Volume];
+      const float g = float(this->Gray[obj.Volume][v[0] * gv.Inc[0] + v[1] * gv.Inc[1] + v[2] * gv.Inc[2]]);
       const bool inside = obj.ColorClass ? VoxelColorInside(this->RC, obj, v) : (obj.Manual || (g >= obj.Lower && g <= obj.Upper));
       const std::uint16_t cls = o && inside ? o : 0;
       if (cls && obj.Drawn && cls != previous)
@@ -1352,9 +1394,9 @@ private:
         const Cell c = LocateCell(p, this->Dims);
         float block[64];
         int idx[3][4];
-        Gather64(this->Gray, f.Gray[0].Dims, f.Gray[0].Inc, c.Base, block, idx);
+        Gather64(this->Gray[obj.Volume], gv.Dims, gv.Inc, c.Base, block, idx);
         vec3 n;
-        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), this->RC.FlatGradient[0], ray.WorldDir, n))
+        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), this->RC.FlatGradient[obj.Volume], ray.WorldDir, n))
         {
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);

@@ -171,6 +171,40 @@ std::string RayCaster::Prepare(const Frame& frame)
   {
     return "a transform of the frame is not finite (singular matrix?)";
   }
+  {
+    // Rays start on the near plane and run in index space, with samples at integer multiples
+    // of the sample distance from there. Both must stay exact enough: the lattice index below
+    // 2^52 over the view's depth, and the rays' origins within 2^31 voxels of the grid, where
+    // a position is exact to 2.4e-7 voxel (farther, the sum origin + t dir cancels away the
+    // subvoxel digits: a spacing of 1e-12 along one axis does that at any distance).
+    double depth = 0, reach = 0;
+    for (int c = 0; c < 4; ++c)
+    {
+      const double x = c & 1 ? 1.0 : -1.0, y = c & 2 ? 1.0 : -1.0;
+      const dvec3 nearP = detail::Unproject(frame.Camera.NdcToWorld, x, y, -1.0);
+      const dvec3 farP = detail::Unproject(frame.Camera.NdcToWorld, x, y, 1.0);
+      const double d = glm::length(farP - nearP);
+      depth = std::isfinite(d) ? std::max(depth, d) : depth; // (a ray without length is empty)
+      const dvec3 o = dvec3(frame.WorldToIndex * glm::dvec4(nearP, 1.0));
+      for (int a = 0; a < 3; ++a)
+      {
+        reach = std::isfinite(o[a]) ? std::max(reach, std::fabs(o[a])) : reach;
+      }
+    }
+    if (!(depth / s.SampleDistance < 0x1p52))
+    {
+      err << "the sample distance " << s.SampleDistance << " is too small for the view's depth of " << depth
+          << ": more than 2^52 samples from the near to the far plane";
+      return err.str();
+    }
+    if (!(reach < 0x1p31))
+    {
+      err << "the near plane lies " << reach
+          << " voxels from the volume: index-space rays would lose subvoxel precision (at most 2^31; "
+             "bring the near plane closer, or use a less extreme voxel spacing)";
+      return err.str();
+    }
+  }
 
   // The object table: lookup table and active macro-cells only when it (or the data) changed.
   const bool tableChanged = !SameClassification(frame.Objects, this->ActivatedFor) ||

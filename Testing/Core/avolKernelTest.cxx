@@ -540,6 +540,29 @@ TEST(Sphere, ColourChangesKeepTheAccelerationStructures)
   EXPECT_EQ(rc.GetDataBuilds(), 2);
 }
 
+TEST(Sphere, ClassicalModesClassifyEachObjectOnItsOwnVolume)
+{
+  // The sphere's object is classified on a second volume; the first holds nothing in its
+  // range. Every mode finds the sphere (the classical ones once read volume 0 for all).
+  SphereScene scene;
+  Volume<std::uint8_t> empty = scene.V;
+  std::fill(empty.Gray.begin(), empty.Gray.end(), std::uint8_t(0));
+  Frame f = scene.View(48);
+  f.NumberOfVolumes = 2;
+  f.Gray[1] = f.Gray[0];
+  f.Gray[0].Data = empty.Gray.data();
+  f.Objects[0].Volume = 1;
+  for (RenderMode m : { RenderMode::Reclassify, RenderMode::VoxelDDA, RenderMode::PointNearest })
+  {
+    f.Settings.Mode = m;
+    RayCaster rc;
+    ASSERT_EQ(rc.Prepare(f), "");
+    const SphereScene::Errors e = scene.Measure(avol::test::Render(rc));
+    EXPECT_GT(e.Hits, 1000) << rc.GetKernelName();
+    EXPECT_LT(e.PositionRms, 1.0) << rc.GetKernelName();
+  }
+}
+
 TEST(Prepare, RejectsBadFramesWithAMessage)
 {
   SphereScene scene;
@@ -560,6 +583,17 @@ TEST(Prepare, RejectsBadFramesWithAMessage)
   bad = f;
   bad.Gray[0].Dims[0] = 3;
   EXPECT_NE(rc.Prepare(bad).find("grid"), std::string::npos);
+  // A sample distance so small that the lattice index along a ray would leave the range
+  // where it is exact (2^52 samples between the near and the far plane).
+  bad = f;
+  bad.Settings.SampleDistance = 1e-18;
+  EXPECT_NE(rc.Prepare(bad).find("sample distance"), std::string::npos);
+  // A near plane 1e14 voxels away (a spacing of 1e-12 along x): index-space rays would lose
+  // subvoxel precision.
+  bad = f;
+  bad.IndexToWorld = f.IndexToWorld * glm::scale(dmat4(1.0), dvec3(1e-12, 1, 1));
+  bad.WorldToIndex = glm::inverse(bad.IndexToWorld);
+  EXPECT_NE(rc.Prepare(bad).find("precision"), std::string::npos);
   // Nothing is rendered after a failed Prepare.
   Image img;
   const Buffers b = img.Bind(8, 8);

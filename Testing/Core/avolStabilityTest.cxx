@@ -1356,6 +1356,53 @@ TEST(Skipping, LongLeapsAndSamplesOnCellFacesChangeNothing)
   }
 }
 
+TEST(Skipping, SamplesOnTheFaceOfAnActiveCellWithNothingClassifiable)
+{
+  // Gray 200 everywhere, in the object's range; the object's label fills the half-space
+  // beyond a plane x_a = b. The macro-cells just before the plane hold the label in their
+  // margin (active) but no interpolation cell of theirs has it at a corner (no classifiable
+  // bit), so rays leap them. A lattice sample exactly on such a cell's far face lies in the
+  // next cell, where its corners reach the label: the surface is there, and it must not be
+  // leapt (the review found holes there before). Rays along the six axis directions, on the
+  // grid lines, at sample distances that put samples on the faces, with the plane at every
+  // offset within a macro-cell.
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int sign : { 1, -1 })
+    {
+      for (int b = 1; b <= 9; ++b)
+      {
+        for (double dt : { 0.25, 0.5, 1.0 })
+        {
+          SCOPED_TRACE("axis " + std::to_string(a) + (sign > 0 ? " +" : " -") + ", plane " + std::to_string(b) +
+            ", dt " + std::to_string(dt));
+          Data d(18, 18, 18);
+          // Seen along +a the object starts at b; along -a it starts at 17 - b.
+          d.FillIndex([](int, int, int) { return 200.0; },
+            [&](int i, int j, int k) -> std::int64_t {
+              const int x[3] = { i, j, k };
+              return (sign > 0 ? x[a] >= b : x[a] <= 17 - b) ? 1 : 0;
+            });
+          Frame f = d.MakeFrame();
+          f.Objects = { Threshold(1, 100, 1000) };
+          f.Settings.SampleDistance = dt;
+          const dvec3 centre(8.5, 8.5, 8.5);
+          dvec3 dir(0.0);
+          dir[a] = sign;
+          // 16 x 16 pixels of 1 voxel, centred on the inner voxel rows: each ray runs along one.
+          Parallel(f, centre - 30.0 * dir, centre, 8, 8, 16, 16, 0.0, 60.0);
+          RayCaster rc;
+          const Image skipped = PrepareAndCast(rc, f);
+          f.Settings.EmptySpaceSkipping = false;
+          const Image full = PrepareAndCast(rc, f);
+          EXPECT_EQ(full.Stats.Hits, 16u * 16u);
+          ExpectBitIdentical(skipped, full, "skipping changes nothing");
+        }
+      }
+    }
+  }
+}
+
 TEST(Skipping, ImageFootprintCullsBackgroundRaysAndChangesNothing)
 {
   // A sphere off-centre in a sheared, anisotropic grid: the rays that no active macro-cell
@@ -1454,6 +1501,49 @@ TEST(Skipping, ImageFootprintCullsBackgroundRaysAndChangesNothing)
       EXPECT_GT(culled.Stats.CulledRays * 4, culled.Stats.Rays);
     }
   }
+}
+
+TEST(Skipping, TwoDimensionalImagesWithCubicValues)
+{
+  // A 2D image (one sample along z) seen obliquely, cubic B-spline gray values, coarse
+  // samples: the samples a march re-creates after a leap must be located as the march
+  // locates its own (on the single-sample axis the fraction is the clamped coordinate, not 0),
+  // or the B-spline value of the re-created sample differs by a rounding (the review found
+  // the located surface moved by 4e-8 voxel in one pixel).
+  int scenes = 0;
+  for (double dt : { 2.0, 1.7 })
+  {
+    for (int scene = 0; scene < 20; ++scene)
+    {
+      SCOPED_TRACE("dt " + std::to_string(dt) + ", scene " + std::to_string(scene));
+      std::mt19937 rng(scene);
+      std::uniform_real_distribution<double> u(0, 1);
+      Data d(48, 48, 1);
+      const dvec3 c0(24 + 3 * u(rng), 24 + 3 * u(rng), 0);
+      const double R = 4 + 8 * u(rng);
+      d.FillIndex(
+        [&](int i, int j, int k) {
+          return glm::length(dvec3(i, j, k) - c0) < R ? 200.0 : 20.0 + (i * 7 + j * 13) % 5;
+        },
+        [&](int i, int j, int k) -> std::int64_t { return glm::length(dvec3(i, j, k) - c0) < R + 1 ? 1 : 0; });
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 100, 1e9) };
+      f.Settings.Kernel = Reconstruction::CubicBSpline;
+      f.Settings.Locator = scene % 2 ? SurfaceLocator::Linear : SurfaceLocator::Illinois;
+      f.Settings.SampleDistance = dt;
+      const dvec3 dir =
+        glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, dt == 2.0 ? 0.03 + 0.1 * u(rng) : 0.2 + 0.5 * u(rng)));
+      const dvec3 centre(23.5, 23.5, 0);
+      Parallel(f, centre - 60.0 * dir, centre, 30, 30, 96, 96, 0.0, 120.0);
+      RayCaster rc;
+      const Image skipped = PrepareAndCast(rc, f);
+      f.Settings.EmptySpaceSkipping = false;
+      const Image full = PrepareAndCast(rc, f);
+      ExpectBitIdentical(skipped, full, "skipping changes nothing");
+      scenes += full.Stats.Hits > 0;
+    }
+  }
+  EXPECT_EQ(scenes, 40);
 }
 
 TEST(Skipping, ThinHelixIsNeverMissed)
@@ -1791,6 +1881,55 @@ TEST(Bounds, TinySampleDistanceIsCappedPerRay)
 // near plane cuts it at a random depth), so its first point is an arbitrary point of the cell:
 // with both objects drawn it always hits there (no crack); with one of them hidden, exactly
 // one of the two single-object images hits there (no overlap), and it is the one drawn.
+
+TEST(Bounds, ShadowsOfManyLights)
+{
+  // Forty directional lights, dark but the last, which lights the sphere from -x, where a
+  // slab stands between it and the sphere: with shadows the sphere is black, without them
+  // its -x half is lit. Every light's shadow counts, however many there are (the kernel once
+  // kept the first 16 lights' shadows in a fixed array and read past it for the others).
+  const dvec3 c0(16.5, 16.5, 16.5);
+  Data d(34, 34, 34);
+  d.FillIndex([&](int i, int j, int k) { return glm::length(dvec3(i, j, k) - c0) < 7 || (i >= 2 && i <= 4) ? 200.0 : 0.0; },
+    [&](int i, int j, int k) -> std::int64_t {
+      return glm::length(dvec3(i, j, k) - c0) < 8 ? 1 : (i >= 1 && i <= 5 ? 2 : 0);
+    });
+  Frame f = d.MakeFrame();
+  f.Objects = { Threshold(1, 100, 1e9), Threshold(2, 100, 1e9) };
+  f.Objects[0].Ambient = 0;
+  f.Objects[0].Specular = 0;
+  const dvec3 view(0, 0, 1);
+  // The image spans x in [7.5, 25.5]: the slab is out of sight.
+  Parallel(f, c0 - 40.0 * view, c0, 9, 9, 36, 36, 0.0, 80.0);
+  f.Lights.clear();
+  for (int l = 0; l < 40; ++l)
+  {
+    LightDesc light;
+    light.Direction = l < 39 ? -view : dvec3(-1, 0, 0);
+    light.Color = vec3(l < 39 ? 0.f : 1.f);
+    light.SpecularColor = vec3(0.f);
+    f.Lights.push_back(light);
+  }
+  RayCaster rc;
+  const Image lit = PrepareAndCast(rc, f);
+  f.Settings.Shadows = true;
+  const Image shadowed = PrepareAndCast(rc, f);
+  int brightLit = 0, brightShadowed = 0, sphere = 0;
+  for (std::size_t p = 0; p < lit.Label.size(); ++p)
+  {
+    if (lit.Label[p] != 1)
+    {
+      continue;
+    }
+    ++sphere;
+    brightLit += lit.Color[4 * p] > 30;
+    brightShadowed += shadowed.Color[4 * p] > 0;
+  }
+  EXPECT_GT(sphere, 300);
+  EXPECT_GT(brightLit, sphere / 4);
+  EXPECT_EQ(brightShadowed, 0);
+  EXPECT_GT(shadowed.Stats.ShadowRays, 0u);
+}
 
 TEST(Manual, ComplementaryObjectsNeitherOverlapNorCrackInAll256Configurations)
 {
