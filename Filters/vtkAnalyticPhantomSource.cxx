@@ -17,6 +17,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -556,14 +557,17 @@ std::string ProblemWith(vtkAnalyticPhantomSource* self, const phantom::Scene*& s
         std::to_string(maxLabel) + ")";
     }
   }
-  if (self->GetSupersampling() < 1)
+  // The upper bounds keep a request finite: Supersampling^3 samples per boundary voxel, and a
+  // Gaussian kernel of about 6 PSFSigma + 1 taps per axis and voxel.
+  if (self->GetSupersampling() < 1 || self->GetSupersampling() > 64)
   {
-    return "Supersampling must be >= 1, got " + std::to_string(self->GetSupersampling());
+    return "Supersampling must be 1 to 64, got " + std::to_string(self->GetSupersampling());
   }
   const double* sigma = self->GetPSFSigma();
-  if (!(sigma[0] >= 0.0 && sigma[1] >= 0.0 && sigma[2] >= 0.0))
+  if (!(sigma[0] >= 0.0 && sigma[1] >= 0.0 && sigma[2] >= 0.0 && sigma[0] <= 64.0 && sigma[1] <= 64.0 &&
+        sigma[2] <= 64.0))
   {
-    return "PSFSigma must be >= 0";
+    return "PSFSigma must be 0 to 64 voxels";
   }
   if (!(self->GetNoiseStdDev() >= 0.0))
   {
@@ -637,46 +641,59 @@ int vtkAnalyticPhantomSource::RequestData(vtkInformation*,
   output->SetOrigin(this->Origin);
   output->SetDirectionMatrix(this->DirectionMatrix);
 
-  const vtkIdType count = output->GetNumberOfPoints();
-  vtkSmartPointer<vtkDataArray> gray =
-    vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(this->GrayScalarType));
-  vtkSmartPointer<vtkDataArray> labels =
-    vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(this->LabelScalarType));
-  gray->SetName(this->GrayArrayName.c_str());
-  labels->SetName(this->LabelArrayName.c_str());
-  gray->SetNumberOfTuples(count);
-  labels->SetNumberOfTuples(count);
-  output->GetPointData()->SetScalars(gray);
-  output->GetPointData()->AddArray(labels);
-  if (count == 0)
+  // Running out of memory (a huge grid) is an error of this request, not of the program.
+  try
   {
-    return 1;
-  }
+    return [&]() -> int {
+      const vtkIdType count = output->GetNumberOfPoints();
+      vtkSmartPointer<vtkDataArray> gray =
+        vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(this->GrayScalarType));
+      vtkSmartPointer<vtkDataArray> labels =
+        vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(this->LabelScalarType));
+      gray->SetName(this->GrayArrayName.c_str());
+      labels->SetName(this->LabelArrayName.c_str());
+      gray->SetNumberOfTuples(count);
+      labels->SetNumberOfTuples(count);
+      output->GetPointData()->SetScalars(gray);
+      output->GetPointData()->AddArray(labels);
+      if (count == 0)
+      {
+        return 1;
+      }
 
-  phantom::VoxelBuffers buffers;
-  GrayTypeOf(this->GrayScalarType, buffers.grayType);
-  buffers.gray = gray->GetVoidPointer(0);
-  buffers.labelType = this->LabelScalarType == VTK_UNSIGNED_CHAR ? phantom::ScalarType::UInt8
-                                                                 : phantom::ScalarType::UInt16;
-  buffers.labels = labels->GetVoidPointer(0);
-  phantom::VoxelizeOptions options = vtkAnalyticPhantomSourceAccess::GetVoxelizeOptions(this);
-  options.progress = [this](double fraction) { this->UpdateProgress(fraction); };
-  options.abort = [this]() { return this->GetAbortExecute() != 0; };
-  const phantom::Extent ext{ { extent[0], extent[1], extent[2], extent[3], extent[4], extent[5] } };
-  std::string error;
-  const phantom::VoxelizeStatus status = phantom::Voxelize(
-    *scene, vtkAnalyticPhantomSourceAccess::GetGrid(this), ext, options, buffers, &error);
-  if (status == phantom::VoxelizeStatus::InvalidArguments)
+      phantom::VoxelBuffers buffers;
+      GrayTypeOf(this->GrayScalarType, buffers.grayType);
+      buffers.gray = gray->GetVoidPointer(0);
+      buffers.labelType = this->LabelScalarType == VTK_UNSIGNED_CHAR ? phantom::ScalarType::UInt8
+                                                                     : phantom::ScalarType::UInt16;
+      buffers.labels = labels->GetVoidPointer(0);
+      phantom::VoxelizeOptions options = vtkAnalyticPhantomSourceAccess::GetVoxelizeOptions(this);
+      options.progress = [this](double fraction) { this->UpdateProgress(fraction); };
+      options.abort = [this]() { return this->GetAbortExecute() != 0; };
+      const phantom::Extent ext{ { extent[0], extent[1], extent[2], extent[3], extent[4], extent[5] } };
+      std::string error;
+      const phantom::VoxelizeStatus status = phantom::Voxelize(
+        *scene, vtkAnalyticPhantomSourceAccess::GetGrid(this), ext, options, buffers, &error);
+      if (status == phantom::VoxelizeStatus::InvalidArguments)
+      {
+        output->Initialize();
+        vtkErrorMacro(<< "Cannot voxelize: " << error);
+        return 0;
+      }
+      if (status == phantom::VoxelizeStatus::Aborted)
+      {
+        output->Initialize(); // an aborted run leaves no half-filled volume behind
+      }
+      return 1;
+    }();
+  }
+  catch (const std::bad_alloc&)
   {
     output->Initialize();
-    vtkErrorMacro(<< "Cannot voxelize: " << error);
+    vtkErrorMacro(<< "Out of memory for a " << (extent[1] - extent[0] + 1) << " x " << (extent[3] - extent[2] + 1)
+                  << " x " << (extent[5] - extent[4] + 1) << " phantom.");
     return 0;
   }
-  if (status == phantom::VoxelizeStatus::Aborted)
-  {
-    output->Initialize(); // an aborted run leaves no half-filled volume behind
-  }
-  return 1;
 }
 
 // ---- Printing

@@ -46,6 +46,16 @@ vtkMTimeType vtkAttributedObjectTable::GetClassificationMTime() const
   return this->Impl->ClassificationTime.GetMTime();
 }
 
+namespace
+{
+/// Colours and material coefficients: finite and not negative (NaN or a negative value would
+/// shade every pixel of the object black, silently).
+bool ValidCoefficient(double x)
+{
+  return x >= 0 && std::isfinite(x);
+}
+}
+
 int vtkAttributedObjectTable::SetObject(
   vtkIdType label, const char* name, double lower, double upper, double r, double g, double b)
 {
@@ -53,6 +63,12 @@ int vtkAttributedObjectTable::SetObject(
   {
     vtkErrorMacro("Object " << label << " (" << (name ? name : "") << "): lower bound " << lower
                             << " is not <= upper bound " << upper << "; object not set.");
+    return -1;
+  }
+  if (!ValidCoefficient(r) || !ValidCoefficient(g) || !ValidCoefficient(b))
+  {
+    vtkErrorMacro("Object " << label << " (" << (name ? name : "") << "): colour " << r << ", " << g << ", " << b
+                            << " must be finite and not negative; object not set.");
     return -1;
   }
   int i = this->FindObject(label);
@@ -79,7 +95,10 @@ int vtkAttributedObjectTable::SetManualObject(
   vtkIdType label, const char* name, double r, double g, double b)
 {
   const int i = this->SetObject(label, name, 0, 0, r, g, b);
-  this->Impl->Entries[i].Manual = true;
+  if (i >= 0)
+  {
+    this->Impl->Entries[i].Manual = true;
+  }
   return i;
 }
 
@@ -190,6 +209,12 @@ void vtkAttributedObjectTable::GetRange(vtkIdType label, double range[2]) const
 
 void vtkAttributedObjectTable::SetColor(vtkIdType label, double r, double g, double b)
 {
+  if (!ValidCoefficient(r) || !ValidCoefficient(g) || !ValidCoefficient(b))
+  {
+    vtkErrorMacro("Colour of object " << label << ": " << r << ", " << g << ", " << b
+                                      << " must be finite and not negative; not set.");
+    return;
+  }
   if (Entry* e = this->Find(label, "colour"))
   {
     e->Color[0] = r;
@@ -303,6 +328,14 @@ void vtkAttributedObjectTable::SetColorEllipsoid(
       vtkErrorMacro("Colour ellipsoid of object " << label << ": axis " << a << " is not a unit vector; not set.");
       return;
     }
+    const int b = (a + 1) % 3;
+    const double dot = r[3 * a] * r[3 * b] + r[3 * a + 1] * r[3 * b + 1] + r[3 * a + 2] * r[3 * b + 2];
+    if (!(std::fabs(dot) < 1e-6))
+    {
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": axes " << a << " and " << b
+                                                  << " are not orthogonal; not set.");
+      return;
+    }
   }
   // M = diag(1 / radii) x axes: row a projects onto axis a and scales by its radius.
   e->ColorClass = true;
@@ -363,6 +396,14 @@ int vtkAttributedObjectTable::GetClassificationVolume(vtkIdType label) const
 void vtkAttributedObjectTable::SetMaterial(
   vtkIdType label, double ambient, double diffuse, double specular, double specularPower)
 {
+  if (!ValidCoefficient(ambient) || !ValidCoefficient(diffuse) || !ValidCoefficient(specular) ||
+    !ValidCoefficient(specularPower))
+  {
+    vtkErrorMacro("Material of object " << label << ": ambient " << ambient << ", diffuse " << diffuse
+                                        << ", specular " << specular << ", power " << specularPower
+                                        << " must be finite and not negative; not set.");
+    return;
+  }
   if (Entry* e = this->Find(label, "material"))
   {
     e->Ambient = ambient;

@@ -37,6 +37,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <new>
 #include <vector>
 
 vtkStandardNewMacro(vtkAttributedVolumeMapper);
@@ -128,31 +129,78 @@ struct ArrayView
     return true;
   }
 
-  /// The value the core sees for a label, or -1 if the label does not occur in a compacted map.
-  std::int64_t CoreLabel(std::int64_t label) const
+  /// The value the core sees for a label (any integer, negative too); false if the label does
+  /// not occur in a compacted map.
+  bool CoreLabel(std::int64_t label, std::int64_t& core) const
   {
     if (this->Ranks.empty())
     {
-      return label;
+      core = label;
+      return true;
     }
     const auto it = std::lower_bound(this->Ranks.begin(), this->Ranks.end(), label);
-    return it != this->Ranks.end() && *it == label ? std::int64_t(it - this->Ranks.begin()) : -1;
+    core = std::int64_t(it - this->Ranks.begin());
+    return it != this->Ranks.end() && *it == label;
   }
 };
 
 /// Gray values are processed in float. Data whose finite values exceed 2^100 in magnitude
 /// (beyond, differences of float values may overflow) are scaled by a power of two, exactly,
-/// and the objects' ranges with them: the classification does not change.
+/// to a largest magnitude in [2^99, 2^100); data whose largest magnitude is below 2^-60 (where
+/// float values lose their digits to underflow: 1e-300 becomes 0) to one in [1, 2) (or, for
+/// the smallest doubles, as far as a double scale reaches). The objects' ranges are scaled with
+/// them: the classification does not change.
 double GrayScaleFor(vtkDataArray* gray)
 {
   double r[2];
   gray->GetFiniteRange(r, 0);
   const double m = std::max(std::fabs(r[0]), std::fabs(r[1]));
-  if (!(m > std::ldexp(1.0, 100)) || !std::isfinite(m))
+  if (!std::isfinite(m) || !(m > 0))
   {
     return 1;
   }
-  return std::ldexp(1.0, 100 - std::ilogb(m) - 1);
+  if (m > std::ldexp(1.0, 100))
+  {
+    return std::ldexp(1.0, 100 - std::ilogb(m) - 1);
+  }
+  if (m < std::ldexp(1.0, -60))
+  {
+    return std::ldexp(1.0, std::min(-std::ilogb(m), 1000));
+  }
+  return 1;
+}
+
+/// Whether two images sample the same points: the same extent, and origin, spacing and
+/// direction equal up to rounding (a millionth of a voxel; readers store them as floats).
+bool SameGrid(vtkImageData* a, vtkImageData* b)
+{
+  int ea[6], eb[6];
+  a->GetExtent(ea);
+  b->GetExtent(eb);
+  if (!std::equal(ea, ea + 6, eb))
+  {
+    return false;
+  }
+  const double* sa = a->GetSpacing();
+  const double* sb = b->GetSpacing();
+  const double* oa = a->GetOrigin();
+  const double* ob = b->GetOrigin();
+  const double voxel = std::min({ std::fabs(sa[0]), std::fabs(sa[1]), std::fabs(sa[2]) });
+  for (int i = 0; i < 3; ++i)
+  {
+    if (!(std::fabs(sa[i] - sb[i]) <= 1e-6 * std::fabs(sa[i])) || !(std::fabs(oa[i] - ob[i]) <= 1e-6 * voxel))
+    {
+      return false;
+    }
+    for (int j = 0; j < 3; ++j)
+    {
+      if (!(std::fabs(a->GetDirectionMatrix()->GetElement(i, j) - b->GetDirectionMatrix()->GetElement(i, j)) <= 1e-6))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 bool InPlaceGray(int type, avol::ScalarType& out)
@@ -379,16 +427,15 @@ public:
   }
 
   /// Fills `frame` for an image of width x height at the given aspect; on failure returns a
-  /// message.
-  std::string Build(vtkRenderer* ren, vtkVolume* vol, int width, int height, double aspect,
-    avol::Frame& frame, bool& dataChanged);
+  /// message. Invalidates the caster's data caches when the arrays changed.
+  std::string Build(vtkRenderer* ren, vtkVolume* vol, int width, int height, double aspect, avol::Frame& frame);
 
 private:
   vtkAttributedVolumeMapper* Mapper;
   vtkAttributedVolumeMapper::Internals& Impl;
 
   std::string Arrays(vtkImageData* image, vtkImageData* labelImage, avol::Frame& frame, bool& changed);
-  void Lights(vtkRenderer* ren, avol::Frame& frame);
+  std::string Lights(vtkRenderer* ren, avol::Frame& frame);
 };
 
 std::string FrameBuilder::Arrays(
@@ -426,14 +473,10 @@ std::string FrameBuilder::Arrays(
   }
   vtkDataArray* labels = nullptr;
   vtkImageData* li = labelImage ? labelImage : image;
-  if (labelImage)
+  if (labelImage && !SameGrid(labelImage, image))
   {
-    int ldims[3];
-    labelImage->GetDimensions(ldims);
-    if (ldims[0] != dims[0] || ldims[1] != dims[1] || ldims[2] != dims[2])
-    {
-      return "the label map on input port 1 is not on the gray-value image's grid";
-    }
+    return "the label map on input port 1 is not on the gray-value image's grid (extent, origin, spacing "
+           "and direction must match)";
   }
   const char* name = m->GetLabelArrayName();
   labels = name ? li->GetPointData()->GetArray(name) : nullptr;
@@ -475,14 +518,10 @@ std::string FrameBuilder::Arrays(
       }
       source = vtkImageData::SafeDownCast(m->GetInputDataObject(1 + v, 0));
       where = "classification volume " + std::to_string(v) + "'s image";
-      int vd[3] = { 0, 0, 0 };
-      if (source)
+      if (!source || !SameGrid(source, image))
       {
-        source->GetDimensions(vd);
-      }
-      if (!source || vd[0] != dims[0] || vd[1] != dims[1] || vd[2] != dims[2])
-      {
-        return "classification volume " + std::to_string(v) + " is not an image on the gray-value image's grid";
+        return "classification volume " + std::to_string(v) +
+          " is not an image on the gray-value image's grid (extent, origin, spacing and direction must match)";
       }
     }
     const char* name = m->GetClassificationArrayName(v);
@@ -601,7 +640,7 @@ std::string FrameBuilder::Arrays(
   return std::string();
 }
 
-void FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
+std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
 {
   frame.Lights.clear();
   vtkLightCollection* lights = ren->GetLights();
@@ -629,6 +668,25 @@ void FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     d.ConeAngle = l->GetConeAngle();
     d.Exponent = l->GetExponent();
     l->GetAttenuationValues(d.Attenuation);
+    const double values[] = { k, d.Position.x, d.Position.y, d.Position.z, f[0], f[1], f[2], d.Color.r, d.Color.g,
+      d.Color.b, d.SpecularColor.r, d.SpecularColor.g, d.SpecularColor.b, d.ConeAngle, d.Exponent,
+      d.Attenuation[0], d.Attenuation[1], d.Attenuation[2] };
+    for (double v : values)
+    {
+      if (!std::isfinite(v))
+      {
+        return "light " + std::to_string(frame.Lights.size()) +
+          " has a parameter that is not finite (intensity, colour, position, focal point, cone angle, "
+          "exponent or attenuation)";
+      }
+    }
+    if (d.Color.r < 0 || d.Color.g < 0 || d.Color.b < 0 || d.SpecularColor.r < 0 || d.SpecularColor.g < 0 ||
+      d.SpecularColor.b < 0 || d.Exponent < 0 || d.Attenuation[0] < 0 || d.Attenuation[1] < 0 ||
+      d.Attenuation[2] < 0)
+    {
+      return "light " + std::to_string(frame.Lights.size()) +
+        " has a negative colour, exponent or attenuation";
+    }
     frame.Lights.push_back(d);
   }
   if (frame.Lights.empty() && ren->GetAutomaticLightCreation())
@@ -643,10 +701,11 @@ void FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     d.Direction = glm::normalize(d.Position - avol::dvec3(f[0], f[1], f[2]));
     frame.Lights.push_back(d);
   }
+  return std::string();
 }
 
 std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int height,
-  double aspect, avol::Frame& frame, bool& dataChanged)
+  double aspect, avol::Frame& frame)
 {
   vtkAttributedVolumeMapper* m = this->Mapper;
   if (!ren || !vol)
@@ -692,7 +751,14 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     return "the image's direction matrix is singular";
   }
+  bool dataChanged = false;
   std::string err = this->Arrays(image, labelImage, frame, dataChanged);
+  if (dataChanged)
+  {
+    // At once, even if this frame fails below or in Prepare: the arrays' times are recorded
+    // now, and the next frame would not see the change again.
+    this->Impl.Caster.InvalidateData();
+  }
   if (!err.empty())
   {
     return err;
@@ -730,7 +796,11 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   frame.Camera.Position = avol::dvec3(cp[0], cp[1], cp[2]);
   frame.Width = width;
   frame.Height = height;
-  this->Lights(ren, frame);
+  err = this->Lights(ren, frame);
+  if (!err.empty())
+  {
+    return err;
+  }
 
   frame.Objects.clear();
   const ArrayView& labels = this->Impl.Labels;
@@ -739,9 +809,8 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     const vtkAttributedObjectTable::Entry* e = table->GetEntry(i);
     avol::ObjectDesc d;
-    d.Label = labels.CoreLabel(e->Label);
     d.ReportedLabel = e->Label;
-    if (d.Label < 0)
+    if (!labels.CoreLabel(e->Label, d.Label))
     {
       continue; // a label absent from a compacted map: nothing of it can be drawn
     }
@@ -806,6 +875,10 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       {
         return "a clipping plane has a zero normal";
       }
+      if (!std::isfinite(glm::length(cp.Normal)) || !std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2]))
+      {
+        return "a clipping plane's normal or origin is not finite";
+      }
       cp.Normal = glm::normalize(cp.Normal);
       cp.Offset = -glm::dot(cp.Normal, avol::dvec3(o[0], o[1], o[2]));
       frame.ClippingPlanes.push_back(cp);
@@ -813,6 +886,10 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   }
   frame.Cropping = m->GetCropping() != 0;
   m->GetCroppingRegionPlanes(frame.CroppingPlanes);
+  if (frame.Cropping && !std::all_of(frame.CroppingPlanes, frame.CroppingPlanes + 6, [](double x) { return std::isfinite(x); }))
+  {
+    return "a cropping region plane is not finite";
+  }
   frame.CroppingRegionFlags = m->GetCroppingRegionFlags();
   frame.WorldToData = glm::inverse(ToGlm(vol->GetMatrix()));
 
@@ -871,6 +948,36 @@ bool DepthMayHoldGeometry(vtkRenderer* ren)
   vtkRenderWindow* win = ren->GetRenderWindow();
   return !win || !win->GetErase() || !ren->GetErase() || ren->GetPreserveDepthBuffer() ||
     ren->GetPass() || ren->GetNumberOfPropsRendered() > 0;
+}
+
+/// f(), with running out of memory (a huge image, a huge volume) turned into a message.
+template <class F>
+std::string OrOutOfMemory(F&& f)
+{
+  try
+  {
+    return f();
+  }
+  catch (const std::bad_alloc&)
+  {
+    return "out of memory";
+  }
+}
+
+/// Whether `data` is one of the mapper's inputs, on any port.
+bool IsInputOf(vtkAttributedVolumeMapper* m, vtkDataObject* data)
+{
+  for (int port = 0; port < m->GetNumberOfInputPorts(); ++port)
+  {
+    for (int c = 0; c < std::max(m->GetNumberOfInputConnections(port), 1); ++c)
+    {
+      if (m->GetInputDataObject(port, c) == data)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 /// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
@@ -937,6 +1044,11 @@ int vtkAttributedVolumeMapper::RenderToImage(
     vtkErrorMacro("RenderToImage needs an output image.");
     return 0;
   }
+  if (IsInputOf(this, output))
+  {
+    vtkErrorMacro("RenderToImage's output image must not be one of the mapper's inputs.");
+    return 0;
+  }
   // The arrays of a previous frame of the same size are written again (every pixel is), not
   // allocated anew: fresh memory costs page faults on every frame.
   vtkPointData* previous = output->GetPointData();
@@ -953,21 +1065,37 @@ int vtkAttributedVolumeMapper::RenderToImage(
     }
     return a;
   };
-  const auto color = reuse("Color", 4, static_cast<vtkUnsignedCharArray*>(nullptr));
-  const auto position = reuse("Position", 3, static_cast<vtkDoubleArray*>(nullptr));
-  const auto normal = reuse("Normal", 3, static_cast<vtkFloatArray*>(nullptr));
-  const auto label = reuse("Label", 1, static_cast<vtkIntArray*>(nullptr));
-  const auto depth = reuse("Depth", 1, static_cast<vtkFloatArray*>(nullptr));
+  vtkSmartPointer<vtkUnsignedCharArray> color;
+  vtkSmartPointer<vtkDoubleArray> position;
+  vtkSmartPointer<vtkFloatArray> normal, depth;
+  vtkSmartPointer<vtkIntArray> label;
+  bool allocated = true;
+  try
+  {
+    color = reuse("Color", 4, static_cast<vtkUnsignedCharArray*>(nullptr));
+    position = reuse("Position", 3, static_cast<vtkDoubleArray*>(nullptr));
+    normal = reuse("Normal", 3, static_cast<vtkFloatArray*>(nullptr));
+    label = reuse("Label", 1, static_cast<vtkIntArray*>(nullptr));
+    depth = reuse("Depth", 1, static_cast<vtkFloatArray*>(nullptr));
+  }
+  catch (const std::bad_alloc&)
+  {
+    allocated = false; // (VTK's arrays throw it in release builds; the error follows)
+  }
   output->Initialize();
   if (width < 1 || height < 1)
   {
     vtkErrorMacro("RenderToImage: the image size must be positive, not " << width << " x " << height);
     return 0;
   }
+  if (!allocated)
+  {
+    vtkErrorMacro("RenderToImage: out of memory for the arrays of a " << width << " x " << height << " image.");
+    return 0;
+  }
   avol::Frame frame;
-  bool dataChanged = false;
-  const std::string err =
-    FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame, dataChanged);
+  const std::string err = OrOutOfMemory(
+    [&] { return FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame); });
   std::string prep = err.empty() ? std::string() : err;
   if (prep.empty() && this->OracleImage)
   {
@@ -989,11 +1117,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   }
   if (prep.empty())
   {
-    if (dataChanged)
-    {
-      this->Impl->Caster.InvalidateData();
-    }
-    prep = this->Impl->Caster.Prepare(frame);
+    prep = OrOutOfMemory([&] { return this->Impl->Caster.Prepare(frame); });
   }
   if (!prep.empty())
   {
@@ -1069,9 +1193,9 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastImageSampleDistance = isd;
 
   avol::Frame frame;
-  bool dataChanged = false;
   this->LastDepthRead = false;
-  std::string err = FrameBuilder(this, impl).Build(ren, vol, width, height, double(vw) / vh, frame, dataChanged);
+  std::string err =
+    OrOutOfMemory([&] { return FrameBuilder(this, impl).Build(ren, vol, width, height, double(vw) / vh, frame); });
   if (err.empty())
   {
     // Rays end at the opaque geometry already drawn: the window's depth at each ray's pixel.
@@ -1099,14 +1223,11 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       frame.DepthLimit = impl.DepthLimit.data();
       this->LastDepthRead = true;
     }
-    if (dataChanged)
-    {
-      impl.Caster.InvalidateData();
-    }
-    err = impl.Caster.Prepare(frame);
+    err = OrOutOfMemory([&] { return impl.Caster.Prepare(frame); });
   }
   if (!err.empty())
   {
+    impl.DrawnFor = nullptr; // nothing of this volume is on screen to pick
     vtkErrorMacro("Cannot render: " << err << ".");
     return;
   }
@@ -1114,12 +1235,20 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const std::size_t pixels = std::size_t(width) * height;
   // Resized, not cleared: the cast writes every pixel of a complete frame, and an aborted
   // frame is neither drawn nor picked (DrawnFor stays null).
-  impl.Color.resize(pixels * 4);
-  impl.Depth.resize(pixels);
-  impl.Position.resize(pixels * 3);
-  impl.Normal.resize(pixels * 3);
-  impl.Label.resize(pixels);
   impl.DrawnFor = nullptr;
+  err = OrOutOfMemory([&] {
+    impl.Color.resize(pixels * 4);
+    impl.Depth.resize(pixels);
+    impl.Position.resize(pixels * 3);
+    impl.Normal.resize(pixels * 3);
+    impl.Label.resize(pixels);
+    return std::string();
+  });
+  if (!err.empty())
+  {
+    vtkErrorMacro("Cannot render: " << err << " for a " << width << " x " << height << " image.");
+    return;
+  }
   avol::Buffers out;
   out.Color = impl.Color.data();
   out.Depth = impl.Depth.data();
@@ -1154,9 +1283,9 @@ int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double di
   this->PickedHit = false;
   std::fill(this->PickedPosition, this->PickedPosition + 3, 0.0);
   std::fill(this->PickedNormal, this->PickedNormal + 3, 0.0);
-  if (!ren || impl.DrawnFor != ren)
+  if (!ren || impl.DrawnFor != ren || !this->GetInputDataObject(0, 0))
   {
-    return -1;
+    return -1; // (without an input the volume is not rendered, nor its frame current)
   }
   const int* v = impl.DrawnViewport;
   const double u = (displayX - v[0]) / v[2], w = (displayY - v[1]) / v[3];

@@ -191,17 +191,17 @@ std::string RayCaster::Prepare(const Frame& frame)
         reach = std::isfinite(o[a]) ? std::max(reach, std::fabs(o[a])) : reach;
       }
     }
-    if (!(depth / s.SampleDistance < 0x1p52))
-    {
-      err << "the sample distance " << s.SampleDistance << " is too small for the view's depth of " << depth
-          << ": more than 2^52 samples from the near to the far plane";
-      return err.str();
-    }
     if (!(reach < 0x1p31))
     {
       err << "the near plane lies " << reach
           << " voxels from the volume: index-space rays would lose subvoxel precision (at most 2^31; "
              "bring the near plane closer, or use a less extreme voxel spacing)";
+      return err.str();
+    }
+    if (!(depth / s.SampleDistance < 0x1p52))
+    {
+      err << "the sample distance " << s.SampleDistance << " is too small for the view's depth of " << depth
+          << ": more than 2^52 samples from the near to the far plane";
       return err.str();
     }
   }

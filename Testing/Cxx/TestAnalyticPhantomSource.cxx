@@ -311,8 +311,14 @@ void TestErrors()
   source->SetSpacing(1.0, 1.0, 1.0);
 
   source->SetSupersampling(0);
-  ExpectFailure(source, "Supersampling must be >= 1");
+  ExpectFailure(source, "Supersampling must be 1 to 64");
+  source->SetSupersampling(1000); // 10^9 samples per boundary voxel: refused, not run
+  ExpectFailure(source, "Supersampling must be 1 to 64");
   source->SetSupersampling(4);
+
+  source->SetPSFSigma(1e6); // a kernel of millions of taps per voxel: refused, not run
+  ExpectFailure(source, "PSFSigma must be 0 to 64");
+  source->SetPSFSigma(0.0);
 
   const double singular[9] = { 1, 0, 0, 0, 1, 0, 1, 0, 0 };
   source->SetDirectionMatrix(singular);

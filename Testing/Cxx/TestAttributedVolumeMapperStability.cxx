@@ -14,6 +14,9 @@
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCharArray.h"
+#include "vtkLight.h"
+#include "vtkPlane.h"
+#include "vtkPlaneCollection.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -520,6 +523,17 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkImageData> smallLabels;
     smallLabels->SetDimensions(12, 12, 12);
     smallLabels->AllocateScalars(VTK_UNSIGNED_CHAR, 1);
+    // The same dimensions, other points: shifted, scaled, turned, another extent.
+    vtkNew<vtkImageData> shiftedLabels, scaledLabels, turnedLabels, extentLabels;
+    for (vtkImageData* l : { shiftedLabels.Get(), scaledLabels.Get(), turnedLabels.Get(), extentLabels.Get() })
+    {
+      l->SetDimensions(24, 24, 24);
+      l->GetPointData()->SetScalars(labels);
+    }
+    shiftedLabels->SetOrigin(0.5, 0, 0);
+    scaledLabels->SetSpacing(1, 2, 1);
+    turnedLabels->SetDirectionMatrix(0, -1, 0, 1, 0, 0, 0, 0, 1);
+    extentLabels->SetExtent(1, 24, 0, 23, 0, 23);
     const Bad cases[] = {
       { "no label array", [&] { r.Mapper->SetLabelArrayName("Nothing"); },
         [&] { r.Mapper->SetLabelArrayName("Labels"); }, "no label point array" },
@@ -529,14 +543,41 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { r.Mapper->SetLabelArrayName("Labels"); }, "one component" },
       { "label map on another grid", [&] { r.Mapper->SetLabelMapData(smallLabels); },
         [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "label map with another origin", [&] { r.Mapper->SetLabelMapData(shiftedLabels); },
+        [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "label map with another spacing", [&] { r.Mapper->SetLabelMapData(scaledLabels); },
+        [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "label map with another direction", [&] { r.Mapper->SetLabelMapData(turnedLabels); },
+        [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "label map with another extent", [&] { r.Mapper->SetLabelMapData(extentLabels); },
+        [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "spacing 1e-25 along x", [&] { v.Image->SetSpacing(1e-25, 1, 1); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
+      { "spacing 1e-12 along x", [&] { v.Image->SetSpacing(1e-12, 1, 1); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
+      { "a clipping plane with a NaN origin",
+        [&] {
+          vtkNew<vtkPlane> plane;
+          plane->SetOrigin(std::nan(""), 0, 0);
+          r.Mapper->AddClippingPlane(plane);
+        },
+        [&] { r.Mapper->RemoveAllClippingPlanes(); }, "not finite" },
+      { "a light of NaN intensity",
+        [&] {
+          vtkNew<vtkLight> light;
+          light->SetIntensity(std::nan(""));
+          r.Ren->AddLight(light);
+        },
+        [&] { r.Ren->RemoveAllLights(); }, "light 0" },
       { "no input", [&] { r.Mapper->SetInputDataObject(nullptr); },
         [&] { r.Mapper->SetInputDataObject(v.Image); }, "" },
     };
     for (const Bad& b : cases)
     {
       const double sum = Checksum(gray) + Checksum(labels);
-      const vtkMTimeType mtime = v.Image->GetMTime();
       b.Break();
+      // (Some cases break the image itself: it must not change while the mapper renders it.)
+      const vtkMTimeType mtime = v.Image->GetMTime();
       const int before = r.Errors->Errors;
       vtkNew<vtkImageData> out;
       const bool ok = r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out);
@@ -545,9 +586,9 @@ int TestAttributedVolumeMapperStability(int, char*[])
       EXPECT(r.Errors->Message.find(b.Message) != std::string::npos, "%s: message \"%s\" names \"%s\"",
         b.What, r.Errors->Message.c_str(), b.Message);
       std::printf("%-48s error: %s", b.What, r.Errors->Message.c_str());
-      b.Repair();
       EXPECT(Checksum(gray) + Checksum(labels) == sum && v.Image->GetMTime() == mtime, "%s: input unchanged",
         b.What);
+      b.Repair();
       const Result res = RenderAndCheck(r, std::string("after ") + b.What, 48, &v);
       EXPECT(res.Rendered && res.Hits > 150, "after %s: renders again", b.What);
     }
@@ -607,6 +648,116 @@ int TestAttributedVolumeMapperStability(int, char*[])
     }
     std::printf("%-48s background, no error, every ray culled (near %g)\n", "camera turned away",
       nearest);
+  }
+
+  // Found in review, each once wrong: objects of negative labels are drawn; a frame that fails
+  // after the data changed leaves no caches of the old data behind; the output image must not
+  // be an input; tiny double values classify as their unscaled copy; colours and materials
+  // that would shade an object black, silently, are refused.
+  {
+    for (int type : { VTK_SIGNED_CHAR, VTK_SHORT, VTK_INT, VTK_LONG_LONG })
+    {
+      auto labels = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(type));
+      vtkNew<vtkUnsignedCharArray> gray;
+      Volume v(24, 24, 24, 7.3, gray, labels, 0, 200, -5);
+      Renderer r;
+      r.Table->SetObject(-5, "sphere", 100, 255, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image);
+      const Result res = RenderAndCheck(r, "label -5", 48, &v);
+      EXPECT(res.Rendered && res.Hits > 150, "label -5 in a %s map: drawn (%d hits)", labels->GetDataTypeAsString(),
+        res.Hits);
+    }
+    std::printf("%-48s drawn\n", "negative labels (char, short, int, long long)");
+  }
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+    const std::vector<unsigned char> sphere(gray->GetPointer(0), gray->GetPointer(0) + gray->GetNumberOfValues());
+    gray->Fill(0);
+    Renderer r;
+    r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+    r.Mapper->SetInputDataObject(v.Image);
+    r.Look(v.Image);
+    const Result empty = RenderAndCheck(r, "gray all 0");
+    EXPECT(empty.Rendered && empty.Hits == 0, "gray all 0: nothing (%d hits)", empty.Hits);
+    std::copy(sphere.begin(), sphere.end(), gray->GetPointer(0));
+    gray->Modified();
+    vtkNew<vtkPlane> flat;
+    flat->SetNormal(0, 0, 0);
+    r.Mapper->AddClippingPlane(flat);
+    vtkNew<vtkImageData> out;
+    const int before = r.Errors->Errors;
+    EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out) && r.Errors->Errors > before,
+      "a frame with a zero clipping normal fails");
+    r.Mapper->RemoveAllClippingPlanes();
+    const Result after = RenderAndCheck(r, "after a failed frame", 48, &v);
+    EXPECT(after.Rendered && after.Hits > 150, "the frame after the failed one shows the new gray values (%d hits)",
+      after.Hits);
+    // The output image is the input: refused, and the input keeps its points and arrays.
+    const int errors = r.Errors->Errors;
+    EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, v.Image) && r.Errors->Errors > errors,
+      "the input as the output image refused");
+    EXPECT(v.Image->GetNumberOfPoints() == 24 * 24 * 24 && v.Image->GetPointData()->GetArray("Labels") &&
+        v.Image->GetPointData()->GetScalars() == gray.Get(),
+      "the input as the output image: the input is untouched");
+    std::printf("%-48s shows the new data; input as output refused\n", "a failed frame after a data change");
+  }
+  {
+    // 1e-300 times the sphere's values (and its range): classified as the unscaled sphere.
+    vtkNew<vtkDoubleArray> g1, g2;
+    vtkNew<vtkUnsignedCharArray> l1, l2;
+    Volume a(24, 24, 24, 7.3, g1, l1, 0, 200), b(24, 24, 24, 7.3, g2, l2, 0, 200);
+    for (vtkIdType p = 0; p < g2->GetNumberOfValues(); ++p)
+      g2->SetValue(p, g2->GetValue(p) * 1e-300);
+    Renderer ra, rb;
+    ra.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+    rb.Table->SetObject(1, "sphere", 100e-300, 255e-300, 1, 0.8, 0.6);
+    ra.Mapper->SetInputDataObject(a.Image);
+    rb.Mapper->SetInputDataObject(b.Image);
+    ra.Look(a.Image);
+    rb.Look(b.Image);
+    const Result ia = RenderAndCheck(ra, "gray values", 48, &a), ib = RenderAndCheck(rb, "gray values x 1e-300", 48, &b);
+    int differ = 0;
+    if (ia.Rendered && ib.Rendered)
+    {
+      auto* la = vtkIntArray::SafeDownCast(ia.Image->GetPointData()->GetArray("Label"));
+      auto* lb = vtkIntArray::SafeDownCast(ib.Image->GetPointData()->GetArray("Label"));
+      for (vtkIdType p = 0; p < la->GetNumberOfValues(); ++p)
+        differ += la->GetValue(p) != lb->GetValue(p);
+    }
+    EXPECT(ia.Rendered && ib.Rendered && ia.Hits > 150 && ib.Hits == ia.Hits && differ == 0,
+      "gray values x 1e-300: %d hits, unscaled %d, %d pixels differ", ib.Hits, ia.Hits, differ);
+    std::printf("%-48s %d hits, as unscaled\n", "gray values x 1e-300", ib.Hits);
+  }
+  {
+    vtkNew<vtkAttributedObjectTable> table;
+    vtkNew<avol::vtktest::ErrorObserver> errors;
+    table->AddObserver(vtkCommand::ErrorEvent, errors);
+    table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+    const double nan = std::nan("");
+    EXPECT(table->SetObject(2, "nan colour", 0, 1, nan, 0, 0) < 0 && !table->HasLabel(2), "a NaN colour refused");
+    EXPECT(table->SetManualObject(3, "negative colour", -0.5, 0, 0) < 0 && !table->HasLabel(3),
+      "a negative colour refused");
+    double before[4], after[4], rgb[3];
+    table->GetMaterial(1, before);
+    table->SetMaterial(1, nan, 0.9, 0.2, 10);
+    table->SetMaterial(1, 0.1, -0.9, 0.2, 10);
+    table->SetMaterial(1, 0.1, 0.9, 0.2, std::numeric_limits<double>::infinity());
+    table->GetMaterial(1, after);
+    EXPECT(std::equal(before, before + 4, after), "NaN, negative and infinite materials refused");
+    table->SetColor(1, 0.2, nan, 0.2);
+    table->GetColor(1, rgb);
+    EXPECT(rgb[0] == 1 && rgb[1] == 0.8 && rgb[2] == 0.6, "a NaN colour change refused");
+    const double orthonormal[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }, parallel[9] = { 1, 0, 0, 1, 0, 0, 0, 0, 1 };
+    const double centre[3] = { 100, 50, 50 }, radii[3] = { 10, 10, 10 };
+    table->SetColorEllipsoid(1, centre, radii, parallel);
+    EXPECT(!table->GetColorClassified(1), "a colour ellipsoid with parallel axes refused");
+    table->SetColorEllipsoid(1, centre, radii, orthonormal);
+    EXPECT(table->GetColorClassified(1), "an orthonormal colour ellipsoid accepted");
+    EXPECT(errors->Errors == 7, "one error for each refusal (%d)", errors->Errors);
+    std::printf("%-48s refused with %d errors\n", "NaN or negative colours and materials", errors->Errors);
   }
 
   // Determinism: bit-identical images for 1, 2 and 8 threads, and between runs; with every
