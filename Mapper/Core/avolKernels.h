@@ -704,17 +704,18 @@ private:
     {
       const int a = face[0] < face[1] ? (face[0] < face[2] ? 0 : 2) : (face[1] < face[2] ? 1 : 2);
       const double t = face[a];
+      int step = 0;
       if (t < seg.T1) // (beyond the end, the rest of the segment is leapt)
       {
         // A finite face: the neighbour across it is inside the grid.
-        const int step = ray.Dir[a] > 0 ? 1 : -1;
+        step = ray.Dir[a] > 0 ? 1 : -1;
         cell[a] += step;
         index += step * stride[a];
         face[a] = this->ExitFace(ray, inv, cell, 1, a);
-        std::uint64_t bits;
-        if (this->LeapFrom(std::size_t(index), cell, bits) == 1)
+        const int distance = this->RC.Cells.Leap(std::size_t(index));
+        if (distance == 1 || (distance == 0 && this->Fine && this->CellBits(std::size_t(index), cell) == 0))
         {
-          leavingActive = this->RC.Cells.Leap(std::size_t(index)) == 0;
+          leavingActive = distance == 0;
           ++st.SkippedCells;
           continue;
         }
@@ -725,16 +726,20 @@ private:
       // cell, whose bits tell only of its own interpolation cells, it may classify (its
       // corners reach into the next cell): then it is taken. It is the last sample before
       // `next` (FirstIndexAfter's index is at most one beyond the face's), or the one at
-      // the segment's end.
+      // the segment's end; almost always it lies inside the cell left, which settles it.
       const std::int64_t last = std::min(next - 1, jEnd + 1);
       if (leavingActive && last >= -1)
       {
         Cell c;
-        LocateBaseInside(ray.Origin + this->SampleT(last, k0, seg.T0, jEnd, seg.T1) * ray.Dir, this->CellHi, c.Base);
+        const dvec3 p = ray.Origin + this->SampleT(last, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
+        LocateBaseInside(p, this->CellHi, c.Base);
         int at[3];
         MacroCellOf(c, at);
+        const int left[3] = { cell[0] - (a == 0 ? step : 0), cell[1] - (a == 1 ? step : 0),
+          cell[2] - (a == 2 ? step : 0) };
         std::uint64_t bits;
-        if (this->LeapFrom(this->RC.Cells.Index(at), at, bits) == 0)
+        if ((at[0] != left[0] || at[1] != left[1] || at[2] != left[2]) &&
+          this->LeapFrom(this->RC.Cells.Index(at), at, bits) == 0)
         {
           return last;
         }
