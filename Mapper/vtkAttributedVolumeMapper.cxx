@@ -170,31 +170,39 @@ double GrayScaleFor(vtkDataArray* gray)
   return 1;
 }
 
-/// Whether two images sample the same points: the same extent, and origin, spacing and
-/// direction equal up to rounding (a millionth of a voxel; readers store them as floats).
+/// Whether two images sample the same points: the same dimensions, spacing and direction, and
+/// the same world position of their first point, all up to rounding. Readers keep origins,
+/// spacings and directions as floats (NIfTI), others as doubles or 6-digit text (DICOM): a
+/// thousandth of a voxel, or 3e-7 of the coordinate's magnitude, for positions; a millionth,
+/// relative, for spacings; 1e-5 for direction cosines.
 bool SameGrid(vtkImageData* a, vtkImageData* b)
 {
-  int ea[6], eb[6];
+  int da[3], db[3], ea[6], eb[6];
+  a->GetDimensions(da);
+  b->GetDimensions(db);
   a->GetExtent(ea);
   b->GetExtent(eb);
-  if (!std::equal(ea, ea + 6, eb))
+  if (!std::equal(da, da + 3, db))
   {
     return false;
   }
   const double* sa = a->GetSpacing();
   const double* sb = b->GetSpacing();
-  const double* oa = a->GetOrigin();
-  const double* ob = b->GetOrigin();
   const double voxel = std::min({ std::fabs(sa[0]), std::fabs(sa[1]), std::fabs(sa[2]) });
+  double pa[3], pb[3];
+  const double ia[3] = { double(ea[0]), double(ea[2]), double(ea[4]) }, ib[3] = { double(eb[0]), double(eb[2]), double(eb[4]) };
+  a->TransformContinuousIndexToPhysicalPoint(ia, pa);
+  b->TransformContinuousIndexToPhysicalPoint(ib, pb);
   for (int i = 0; i < 3; ++i)
   {
-    if (!(std::fabs(sa[i] - sb[i]) <= 1e-6 * std::fabs(sa[i])) || !(std::fabs(oa[i] - ob[i]) <= 1e-6 * voxel))
+    const double position = std::max(1e-3 * voxel, 3e-7 * std::max(std::fabs(pa[i]), std::fabs(pb[i])));
+    if (!(std::fabs(sa[i] - sb[i]) <= 1e-6 * std::fabs(sa[i])) || !(std::fabs(pa[i] - pb[i]) <= position))
     {
       return false;
     }
     for (int j = 0; j < 3; ++j)
     {
-      if (!(std::fabs(a->GetDirectionMatrix()->GetElement(i, j) - b->GetDirectionMatrix()->GetElement(i, j)) <= 1e-6))
+      if (!(std::fabs(a->GetDirectionMatrix()->GetElement(i, j) - b->GetDirectionMatrix()->GetElement(i, j)) <= 1e-5))
       {
         return false;
       }
@@ -475,8 +483,8 @@ std::string FrameBuilder::Arrays(
   vtkImageData* li = labelImage ? labelImage : image;
   if (labelImage && !SameGrid(labelImage, image))
   {
-    return "the label map on input port 1 is not on the gray-value image's grid (extent, origin, spacing "
-           "and direction must match)";
+    return "the label map on input port 1 is not on the gray-value image's grid (dimensions, spacing, "
+           "direction and the first point's position must match)";
   }
   const char* name = m->GetLabelArrayName();
   labels = name ? li->GetPointData()->GetArray(name) : nullptr;
@@ -521,7 +529,8 @@ std::string FrameBuilder::Arrays(
       if (!source || !SameGrid(source, image))
       {
         return "classification volume " + std::to_string(v) +
-          " is not an image on the gray-value image's grid (extent, origin, spacing and direction must match)";
+          " is not an image on the gray-value image's grid (dimensions, spacing, direction and the first "
+          "point's position must match)";
       }
     }
     const char* name = m->GetClassificationArrayName(v);
@@ -646,8 +655,10 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
   vtkLightCollection* lights = ren->GetLights();
   vtkCollectionSimpleIterator it;
   lights->InitTraversal(it);
+  int index = -1; // in the renderer's collection
   while (vtkLight* l = lights->GetNextLight(it))
   {
+    ++index;
     if (!l->GetSwitch() || l->GetIntensity() <= 0)
     {
       continue;
@@ -675,8 +686,8 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     {
       if (!std::isfinite(v))
       {
-        return "light " + std::to_string(frame.Lights.size()) +
-          " has a parameter that is not finite (intensity, colour, position, focal point, cone angle, "
+        return "light " + std::to_string(index) +
+          " of the renderer has a parameter that is not finite (intensity, colour, position, focal point, cone angle, "
           "exponent or attenuation)";
       }
     }
@@ -684,8 +695,7 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
       d.SpecularColor.b < 0 || d.Exponent < 0 || d.Attenuation[0] < 0 || d.Attenuation[1] < 0 ||
       d.Attenuation[2] < 0)
     {
-      return "light " + std::to_string(frame.Lights.size()) +
-        " has a negative colour, exponent or attenuation";
+      return "light " + std::to_string(index) + " of the renderer has a negative colour, exponent or attenuation";
     }
     frame.Lights.push_back(d);
   }
@@ -752,7 +762,23 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     return "the image's direction matrix is singular";
   }
   bool dataChanged = false;
-  std::string err = this->Arrays(image, labelImage, frame, dataChanged);
+  std::string err;
+  try
+  {
+    err = this->Arrays(image, labelImage, frame, dataChanged);
+  }
+  catch (const std::bad_alloc&)
+  {
+    // A view may have recorded its new source before its conversion failed: forget them
+    // all, so that the next frame reads the arrays afresh.
+    for (ArrayView& v : this->Impl.Gray)
+    {
+      v = ArrayView();
+    }
+    this->Impl.Labels = ArrayView();
+    this->Impl.Caster.InvalidateData();
+    throw;
+  }
   if (dataChanged)
   {
     // At once, even if this frame fails below or in Prepare: the arrays' times are recorded
@@ -871,13 +897,13 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       // vtkPlane's transform, if any, maps plane coordinates to world.
       avol::ClipPlane cp;
       cp.Normal = avol::dvec3(n[0], n[1], n[2]);
-      if (!(glm::length(cp.Normal) > 0))
-      {
-        return "a clipping plane has a zero normal";
-      }
       if (!std::isfinite(glm::length(cp.Normal)) || !std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2]))
       {
         return "a clipping plane's normal or origin is not finite";
+      }
+      if (!(glm::length(cp.Normal) > 0))
+      {
+        return "a clipping plane has a zero normal";
       }
       cp.Normal = glm::normalize(cp.Normal);
       cp.Offset = -glm::dot(cp.Normal, avol::dvec3(o[0], o[1], o[2]));
@@ -962,6 +988,17 @@ std::string OrOutOfMemory(F&& f)
   {
     return "out of memory";
   }
+}
+
+/// The caster's Prepare; out of memory, its caches are rebuilt on the next frame.
+std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame)
+{
+  const std::string err = OrOutOfMemory([&] { return caster.Prepare(frame); });
+  if (err == "out of memory")
+  {
+    caster.InvalidateData();
+  }
+  return err;
 }
 
 /// Whether `data` is one of the mapper's inputs, on any port.
@@ -1117,7 +1154,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   }
   if (prep.empty())
   {
-    prep = OrOutOfMemory([&] { return this->Impl->Caster.Prepare(frame); });
+    prep = PrepareOrOutOfMemory(this->Impl->Caster, frame);
   }
   if (!prep.empty())
   {
@@ -1223,7 +1260,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       frame.DepthLimit = impl.DepthLimit.data();
       this->LastDepthRead = true;
     }
-    err = OrOutOfMemory([&] { return impl.Caster.Prepare(frame); });
+    err = PrepareOrOutOfMemory(impl.Caster, frame);
   }
   if (!err.empty())
   {

@@ -1929,6 +1929,15 @@ TEST(Bounds, ShadowsOfManyLights)
   EXPECT_GT(brightLit, sphere / 4);
   EXPECT_EQ(brightShadowed, 0);
   EXPECT_GT(shadowed.Stats.ShadowRays, 0u);
+  // Without the slab (hidden objects cast no shadow) nothing is in shadow: the image with
+  // shadows is the image without them, for the last light as for the first.
+  f.Objects[1].Visible = false;
+  f.Settings.Shadows = false;
+  const Image open = PrepareAndCast(rc, f);
+  f.Settings.Shadows = true;
+  const Image unshadowed = PrepareAndCast(rc, f);
+  EXPECT_GT(unshadowed.Stats.ShadowRays, 0u);
+  ExpectBitIdentical(unshadowed, open, "no occluder, no shadow");
 }
 
 TEST(Manual, ComplementaryObjectsNeitherOverlapNorCrackInAll256Configurations)

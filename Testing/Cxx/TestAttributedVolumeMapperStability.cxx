@@ -705,6 +705,36 @@ int TestAttributedVolumeMapperStability(int, char*[])
     std::printf("%-48s shows the new data; input as output refused\n", "a failed frame after a data change");
   }
   {
+    // Scanner coordinates: a label map whose origin is the image's rounded to float (as a
+    // NIfTI file stores it), and one with another extent over the same points, are on the
+    // image's grid.
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+    v.Image->SetOrigin(-123.4567, 87.654, 1034.5);
+    v.Image->SetSpacing(0.5, 0.5, 0.5);
+    vtkNew<vtkImageData> rounded, shifted;
+    rounded->SetDimensions(24, 24, 24);
+    rounded->SetSpacing(0.5, 0.5, 0.5);
+    rounded->SetOrigin(double(float(-123.4567)), double(float(87.654)), double(float(1034.5)));
+    shifted->SetExtent(10, 33, 0, 23, 0, 23);
+    shifted->SetSpacing(0.5, 0.5, 0.5);
+    shifted->SetOrigin(-123.4567 - 5.0, 87.654, 1034.5);
+    for (vtkImageData* l : { rounded.Get(), shifted.Get() })
+    {
+      l->GetPointData()->SetScalars(labels);
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Mapper->SetLabelMapData(l);
+      r.Look(v.Image);
+      const Result res = RenderAndCheck(r, "label map on the same points");
+      EXPECT(res.Rendered && res.Hits > 150, "a label map on the same points (%s): renders (%d hits; %s)",
+        l == rounded.Get() ? "float origin" : "other extent", res.Hits, r.Errors->Message.c_str());
+    }
+    std::printf("%-48s accepted\n", "label maps with a float origin, another extent");
+  }
+  {
     // 1e-300 times the sphere's values (and its range): classified as the unscaled sphere.
     vtkNew<vtkDoubleArray> g1, g2;
     vtkNew<vtkUnsignedCharArray> l1, l2;
