@@ -42,6 +42,12 @@ struct Generic
 // Longest ray, in samples: a bound on every march whatever the input.
 constexpr std::int64_t MaxSamplesPerRay = std::int64_t(1) << 24;
 
+/// Whether a gray value lies in a threshold object's range (NaN does not).
+inline bool InRange(const RayCaster::Object& o, float g)
+{
+  return g >= o.Lower && g <= o.Upper;
+}
+
 /// The paper's ray caster: reclassification of every sample against the objects of its 2x2x2
 /// neighbourhood, surface location between samples, gray-level-gradient normals.
 template <class G, class L, class Features>
@@ -221,8 +227,6 @@ private:
     }
     return s.Value[v];
   }
-
-  static bool InRange(const RayCaster::Object& o, float g) { return g >= o.Lower && g <= o.Upper; }
 
   /// The interpolated binary indicator of object o at a sample (paper §2.5): trilinear over
   /// the 2x2x2 neighbourhood, or the cubic B-spline over 4x4x4. The B-spline's weights of the
@@ -1235,8 +1239,6 @@ private:
   const int* Dims;
   double Lo[3], Hi[3];
 
-  static bool Inside(const RayCaster::Object& o, float g) { return g >= o.Lower && g <= o.Upper; }
-
   template <class T>
   static T At(const T* d, const index_t inc[3], const int v[3])
   {
@@ -1268,7 +1270,7 @@ private:
       const RayCaster::Object& obj = this->RC.Objects[o];
       if (o && obj.Drawn &&
         (obj.ColorClass ? VoxelColorInside(this->RC, obj, v)
-                        : (obj.Manual || this->Inside(obj, float(At(this->Gray[obj.Volume], f.Gray[obj.Volume].Inc, v))))))
+                        : (obj.Manual || InRange(obj, float(At(this->Gray[obj.Volume], f.Gray[obj.Volume].Inc, v))))))
       {
         ++st.Hits;
         const dvec3 x = ray.Origin + tEnter * ray.Dir;
@@ -1391,7 +1393,7 @@ private:
       const RayCaster::Object& obj = this->RC.Objects[o];
       const VolumeView& gv = f.Gray[obj.Volume];
       const float g = float(this->Gray[obj.Volume][v[0] * gv.Inc[0] + v[1] * gv.Inc[1] + v[2] * gv.Inc[2]]);
-      const bool inside = obj.ColorClass ? VoxelColorInside(this->RC, obj, v) : (obj.Manual || (g >= obj.Lower && g <= obj.Upper));
+      const bool inside = obj.ColorClass ? VoxelColorInside(this->RC, obj, v) : (obj.Manual || InRange(obj, g));
       const std::uint16_t cls = o && inside ? o : 0;
       if (cls && obj.Drawn && cls != previous)
       {
