@@ -34,6 +34,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -1035,32 +1036,40 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
     std::min(numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads(), tiles));
   // Progress is reported, and abort checked, between batches of tile rows, on this thread:
   // up to 10 batches of at least 64 tiles (each batch ends when its slowest tile does; 10
-  // batches of a 512^2 frame cost 2-3 % against 4, A/B).
+  // batches of a 512^2 frame cost 2-3 % against 4, A/B). A batch that runs longer than a
+  // tenth of a second (a huge image, a tiny sample distance) pauses once its threads' current
+  // tiles are done, reports, and goes on: every frame can be aborted within about that time.
   const int batches = std::max(1, std::min({ ty, 10, tiles / 64 }));
   vtkSMPThreadLocal<avol::Statistics> local;
   // A frame starts afresh, as VTK's pipeline resets the flag before an algorithm executes.
   m->SetAbortExecute(0);
   bool aborted = false;
+  using Clock = std::chrono::steady_clock;
   for (int b = 0; b < batches && !aborted; ++b)
   {
     const int first = (b * ty / batches) * tx, last = ((b + 1) * ty / batches) * tx;
     std::atomic<int> next(first);
-    vtkSMPTools::For(0, workers, 1, [&](vtkIdType begin, vtkIdType end) {
-      avol::Statistics& st = local.Local();
-      for (vtkIdType w = begin; w < end; ++w)
-      {
-        for (int t = next++; t < last; t = next++)
+    while (!aborted && next.load() < last)
+    {
+      const Clock::time_point pause = Clock::now() + std::chrono::milliseconds(100);
+      vtkSMPTools::For(0, workers, 1, [&](vtkIdType begin, vtkIdType end) {
+        avol::Statistics& st = local.Local();
+        for (vtkIdType w = begin; w < end; ++w)
         {
-          // Down the batch's columns: the two threads' current tiles are rarely side by side,
-          // where they would write the same cache lines of the output rows (3-7 % measured).
-          const int rows = (last - first) / tx, u = t - first;
-          const int x = (u / rows) * TileSize, y = (first / tx + u % rows) * TileSize;
-          caster.RenderTile(avol::Tile{ x, y, x + TileSize, y + TileSize }, out, st);
+          // (A tile taken from the counter is always rendered; the time is read before.)
+          for (int t; Clock::now() < pause && (t = next++) < last;)
+          {
+            // Down the batch's columns: the two threads' current tiles are rarely side by
+            // side, where they would write the same cache lines of the output rows (3-7 %).
+            const int rows = (last - first) / tx, u = t - first;
+            const int x = (u / rows) * TileSize, y = (first / tx + u % rows) * TileSize;
+            caster.RenderTile(avol::Tile{ x, y, x + TileSize, y + TileSize }, out, st);
+          }
         }
-      }
-    });
-    m->UpdateProgress(double(last) / tiles);
-    aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
+      });
+      m->UpdateProgress(double(std::min(next.load(), last)) / tiles);
+      aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
+    }
   }
   stats = avol::Statistics();
   threadsUsed = 0;

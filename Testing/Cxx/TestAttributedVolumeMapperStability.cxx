@@ -909,6 +909,21 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkImageData> again;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, again) == 1, "the next frame renders in full");
     EXPECT(bytesOf(again) == bytesOf(full) && !bytesOf(full).empty(), "the next frame is the full frame's image");
+    // A slow frame of one batch (64 tiles; a sample distance of 1/500 voxel, no skipping: 1.5 s
+    // of work on two threads) still reports progress while it runs and stops at the first check.
+    r.Mapper->AutoAdjustSampleDistancesOff();
+    r.Mapper->SetSampleDistance(1.0 / 500);
+    r.Mapper->EmptySpaceSkippingOff();
+    log = Log();
+    log.Mapper = r.Mapper;
+    log.Abort = true;
+    vtkNew<vtkImageData> slow;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 256, 256, slow) == 0, "an aborted slow frame returns 0");
+    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 1.0,
+      "a slow frame of one batch stops at its first progress event (%zu events, at %g)", log.Progress.size(),
+      log.Progress.empty() ? -1.0 : log.Progress[0]);
+    r.Mapper->AutoAdjustSampleDistancesOn();
+    r.Mapper->EmptySpaceSkippingOn();
     std::printf("%-48s %zu progress events; aborted after the first\n", "progress and abort", events);
   }
 
