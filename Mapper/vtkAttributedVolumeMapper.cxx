@@ -1056,8 +1056,10 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
         avol::Statistics& st = local.Local();
         for (vtkIdType w = begin; w < end; ++w)
         {
-          // (A tile taken from the counter is always rendered; the time is read before.)
-          for (int t; Clock::now() < pause && (t = next++) < last;)
+          // A tile taken from the counter is always rendered (the time is read before), and
+          // each worker renders one at least: every pause reports progress.
+          int t;
+          for (bool one = true; (one || Clock::now() < pause) && (t = next++) < last; one = false)
           {
             // Down the batch's columns: the two threads' current tiles are rarely side by
             // side, where they would write the same cache lines of the output rows (3-7 %).
