@@ -977,9 +977,10 @@ bool DepthMayHoldGeometry(vtkRenderer* ren)
     ren->GetPass() || ren->GetNumberOfPropsRendered() > 0;
 }
 
-/// f(), with running out of memory (a huge image, a huge volume) turned into a message.
-template <class F>
-std::string OrOutOfMemory(F&& f)
+/// f(), with running out of memory (a huge image, a huge volume) turned into a message, after
+/// `cleanUp()`.
+template <class F, class C = void (*)()>
+std::string OrOutOfMemory(F&& f, C cleanUp = [] {})
 {
   try
   {
@@ -987,6 +988,7 @@ std::string OrOutOfMemory(F&& f)
   }
   catch (const std::bad_alloc&)
   {
+    cleanUp();
     return "out of memory";
   }
 }
@@ -994,12 +996,7 @@ std::string OrOutOfMemory(F&& f)
 /// The caster's Prepare; out of memory, its caches are rebuilt on the next frame.
 std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame)
 {
-  const std::string err = OrOutOfMemory([&] { return caster.Prepare(frame); });
-  if (err == "out of memory")
-  {
-    caster.InvalidateData();
-  }
-  return err;
+  return OrOutOfMemory([&] { return caster.Prepare(frame); }, [&] { caster.InvalidateData(); });
 }
 
 /// Whether `data` is one of the mapper's inputs, on any port.

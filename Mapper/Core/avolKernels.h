@@ -716,10 +716,10 @@ private:
         cell[a] += step;
         index += step * stride[a];
         face[a] = this->ExitFace(ray, inv, cell, 1, a);
-        const int distance = this->RC.Cells.Leap(std::size_t(index));
-        if (distance == 1 || (distance == 0 && this->Fine && this->CellBits(std::size_t(index), cell) == 0))
+        std::uint64_t bits;
+        if (this->LeapFrom(std::size_t(index), cell, bits) == 1)
         {
-          leavingActive = distance == 0;
+          leavingActive = bits == 0; // (an inactive cell's bits are all set)
           ++st.SkippedCells;
           continue;
         }
