@@ -89,6 +89,16 @@ inline void BuildSegments(const RayCaster& rc, const double lo[3], const double 
 {
   const Frame& f = rc.F;
   r.NumberOfSegments = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    // A subnormal component (a light direction the user gave one) has an infinite
+    // reciprocal: a cell face through the origin would be at 0 * inf = NaN. Along that axis
+    // the ray moves by a vanishing fraction of a voxel: it does not move.
+    if (std::fabs(r.Dir[a]) < std::numeric_limits<double>::min())
+    {
+      r.Dir[a] = 0;
+    }
+  }
   r.InvDir = dvec3(1.0 / r.Dir.x, 1.0 / r.Dir.y, 1.0 / r.Dir.z);
   vec3 entry = startNormal;
   int axis = -1;

@@ -1010,6 +1010,66 @@ TEST(Rays, AxesDiagonalsCornersEdgesAndFaces)
   }
 }
 
+TEST(Rays, SubnormalDirectionComponentsLeapNoOccluder)
+{
+  // A light direction with a subnormal component (a user's (1e-310, 0, 1) light position
+  // normalizes to one) gave its shadow rays an infinite reciprocal on that axis; where the
+  // ray starts exactly on a macro-cell face of that axis, the face's ray parameter was
+  // 0 * inf = NaN, and the walk over leapable cells chose the wrong face and leapt the rest
+  // of the ray: no shadow. The plane x + z = 30 (or x + y) faces the light from -x; a slab at x in
+  // [2, 4] stands between them, out of the camera's sight. Camera rows lie on integers, so
+  // shadow rays start on the faces 8, 16 and 24 of the row axis; with a central-difference
+  // normal (exactly 0 along that axis) they start there exactly. The plane must be black in
+  // every pixel, with and without skipping, for every sign and size of the tiny component
+  // (-1e-310 and -4.9e-324 failed before).
+  for (int axis : { 1, 2 })
+  {
+    // The camera looks along the third axis, over which the plane rises: x + z or x + y = 30.
+    const int depth = 3 - axis;
+    Data d(34, 34, 34);
+    d.FillIndex([&](int i, int j, int k) { return (i >= 2 && i <= 4) ? 400.0 : 10.0 * (i + (depth == 2 ? k : j)); },
+      [&](int i, int, int) -> std::int64_t { return i >= 1 && i <= 5 ? 2 : (i >= 8 ? 1 : 0); });
+    for (const double tiny : { -1e-310, 1e-310, -4.9e-324, -1e-300 })
+    {
+      std::ostringstream trace;
+      trace << "component " << tiny << " on axis " << axis;
+      SCOPED_TRACE(trace.str());
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 300, 380), Threshold(2, 350, 1e9) };
+      f.Objects[0].Ambient = 0;
+      f.Objects[0].Specular = 0;
+      f.Settings.Gradient = GradientMethod::CentralDifferences;
+      dvec3 view(0.0), up(0.0);
+      view[depth] = 1;
+      up[axis] = 1;
+      const dvec3 target(18, 16.5, 16.5);
+      // The image spans x in [10, 26] and 16 rows on the integers 9 ... 24 of the other axis.
+      Parallel(f, target - 40.0 * view, target, 8, 8, 16, 16, 0.0, 80.0, up);
+      f.Lights.clear();
+      LightDesc light;
+      light.Direction = dvec3(-1, 0, 0);
+      light.Direction[axis] = tiny;
+      light.SpecularColor = vec3(0.f);
+      f.Lights.push_back(light);
+      f.Settings.Shadows = true;
+      RayCaster rc;
+      const Image skipped = PrepareAndCast(rc, f);
+      CheckImage(rc, skipped);
+      f.Settings.EmptySpaceSkipping = false;
+      const Image full = PrepareAndCast(rc, f);
+      ExpectBitIdentical(skipped, full, "skipping changes nothing");
+      int plane = 0, bright = 0;
+      for (std::size_t p = 0; p < skipped.Label.size(); ++p)
+      {
+        plane += skipped.Label[p] == 1;
+        bright += skipped.Label[p] == 1 && skipped.Color[4 * p] > 0;
+      }
+      EXPECT_GT(plane, 200);
+      EXPECT_EQ(bright, 0);
+    }
+  }
+}
+
 // =============================================================================================
 // Grazing rays.
 
