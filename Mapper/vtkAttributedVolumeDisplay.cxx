@@ -29,6 +29,7 @@ uniform sampler2D colorTex;  // RGBA8, straight alpha, nearest, clamp
 uniform sampler2D depthTex;  // R32F window depth, nearest, clamp
 uniform ivec2 texSize;        // image size in pixels
 uniform int linearColor;      // 1: bilinear premultiplied colour, 0: nearest
+uniform int depthOnly;        // 1: the depth pass (opaque pixels only, colour masked)
 in vec2 texCoord;
 
 // A texel as premultiplied colour; one without a surface (depth 1) is transparent.
@@ -50,6 +51,13 @@ void main()
   {
     discard;
   }
+  // Only opaque pixels (a ray that stopped, alpha >= 0.995: byte 254 or 255) occlude what is
+  // drawn after them; a later volume sees through translucent ones, as through VTK's volumes.
+  if (depthOnly != 0 && color.a * 255.0 < 253.5)
+  {
+    discard;
+  }
+  gl_FragDepth = clamp(depth, 0.0, 1.0);
   if (linearColor != 0)
   {
     vec2 p = pos - vec2(0.5);
@@ -66,7 +74,6 @@ void main()
   {
     gl_FragData[0] = vec4(color.rgb * color.a, color.a);
   }
-  gl_FragDepth = clamp(depth, 0.0, 1.0);
 }
 )GLSL";
 }
@@ -351,6 +358,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   vtkOpenGLState::ScopedglEnableDisable cullSaver(ostate, GL_CULL_FACE);
   vtkOpenGLState::ScopedglDepthFunc depthFuncSaver(ostate);
   vtkOpenGLState::ScopedglDepthMask depthMaskSaver(ostate);
+  vtkOpenGLState::ScopedglColorMask colorMaskSaver(ostate);
   vtkOpenGLState::ScopedglBlendFuncSeparate blendFuncSaver(ostate);
   vtkOpenGLState::ScopedglActiveTexture activeTextureSaver(ostate);
 
@@ -359,7 +367,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   ostate->vtkglScissor(box[0], box[1], box[2], box[3]);
   ostate->vtkglEnable(GL_DEPTH_TEST);
   ostate->vtkglDepthFunc(GL_LEQUAL);
-  ostate->vtkglDepthMask(GL_TRUE);
+  ostate->vtkglDepthMask(GL_FALSE);
   ostate->vtkglDisable(GL_CULL_FACE);
   ostate->vtkglEnable(GL_BLEND);
   ostate->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -374,6 +382,13 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   const bool resampled = width != vpw || height != vph;
   prog->SetUniformi("linearColor", (this->LinearInterpolation && resampled) ? 1 : 0);
 
+  // Two passes: the colour of every pixel (tested against the window's depth, writing none),
+  // then the depth of the opaque ones.
+  prog->SetUniformi("depthOnly", 0);
+  in.Quad->Render();
+  ostate->vtkglColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  ostate->vtkglDepthMask(GL_TRUE);
+  prog->SetUniformi("depthOnly", 1);
   in.Quad->Render();
 
   in.Depth->Deactivate();

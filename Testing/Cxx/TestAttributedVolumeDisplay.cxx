@@ -9,7 +9,8 @@
 // and with a CPU emulation of the compositing rules:
 // - the synthetic surface wins (its colour and depth) where it is in front of the polygon,
 //   the polygon's colour and depth stay where it is behind;
-// - semi-transparent pixels blend over what is behind (premultiplied "over") and write depth;
+// - semi-transparent pixels blend over what is behind (premultiplied "over") and write no
+//   depth (a volume drawn later sees through them); opaque ones write theirs;
 // - pixels with alpha 0 or depth 1 leave colour and depth untouched;
 // - ReadDepth() returned the opaque depth (that of the polygon, analytically known);
 // - several renderers in one window each composite only into their own viewport;
@@ -775,12 +776,14 @@ Counts VerifyScene(const Scene& s,
         expectUntouched(n.Behind);
         continue;
       }
-      // The synthetic surface wins: premultiplied "over" the reference, and its depth.
+      // The synthetic surface wins: premultiplied "over" the reference, and its depth if it is
+      // opaque (alpha byte 254 or 255); a translucent one leaves the reference's depth.
       double c[4];
       ShaderColor(img, px, py, useLinear, c);
       const bool exact = !useLinear && as == 255;
       const int tol = exact ? 0 : 2;
-      bool ok = std::abs(outZ - ds) <= 1e-6f;
+      const float expectedZ = as >= 254 ? ds : refZ;
+      bool ok = std::abs(outZ - expectedZ) <= 1e-6f;
       int expected[3];
       for (int k = 0; k < 3; ++k)
       {
@@ -808,7 +811,7 @@ Counts VerifyScene(const Scene& s,
         std::ostringstream m;
         m << at.str() << ": synthetic should win, colour " << int(oc[0]) << "," << int(oc[1]) << ","
           << int(oc[2]) << " z " << outZ << " expected " << expected[0] << "," << expected[1] << ","
-          << expected[2] << " z " << ds << " (reference z " << refZ << ")";
+          << expected[2] << " z " << expectedZ << " (reference z " << refZ << ")";
         report(m.str());
       }
     }

@@ -3,7 +3,8 @@
 // z-buffer numbers and a regression image:
 //  - where the probe is in front of the sphere, the probe's depth stays;
 //  - where the sphere is in front of the plane, the sphere's depth is written;
-//  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path).
+//  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path);
+//  - a translucent volume writes no depth: a second volume behind it shows through.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -14,6 +15,7 @@
 #include "vtkCullerCollection.h"
 #include "vtkCylinderSource.h"
 #include "vtkFloatArray.h"
+#include "vtkFrustumCoverageCuller.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPlaneSource.h"
@@ -211,5 +213,58 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   win->Render();
   check(!mapper->GetLastDepthRead() && second->GetLastDepthRead(),
     "of two volumes the second reads the depth");
+
+  // A translucent volume writes no depth (as VTK's own volumes): an opaque volume behind it,
+  // drawn after it, shows through it (its rays used to stop at the translucent surface).
+  vtkNew<vtkAttributedObjectTable> glass;
+  glass->SetObject(1, "glass", 100, 255, 0.9, 0.85, 0.6);
+  glass->SetOpacity(1, 0.4);
+  mapper->SetObjectTable(glass);
+  other->SetPosition(0, -30, 0);
+  vtkNew<vtkImageData> behindAlone;
+  second->RenderToImage(ren, other, 300, 300, behindAlone);
+  const float* behindDepth =
+    vtkFloatArray::SafeDownCast(behindAlone->GetPointData()->GetArray("Depth"))->GetPointer(0);
+  other->VisibilityOff();
+  win->Render();
+  std::vector<float> glassZ, bothZ, sortedZ, reorderedZ;
+  std::vector<unsigned char> glassRgb, bothRgb, sortedRgb, reorderedRgb;
+  buffers(glassZ, glassRgb);
+  other->VisibilityOn();
+  win->Render();
+  buffers(bothZ, bothRgb);
+  int covered = 0, seen = 0, glassDepths = 0;
+  for (int p = 0; p < 300 * 300; ++p)
+  {
+    glassDepths += volumeDepth[p] < 1.f && glassZ[p] < 1.f;
+    if (volumeDepth[p] < 1.f && behindDepth[p] < 1.f)
+    {
+      ++covered;
+      bool differs = false;
+      for (int k = 0; k < 3; ++k)
+      {
+        differs |= std::abs(int(bothRgb[3 * p + k]) - int(glassRgb[3 * p + k])) > 8;
+      }
+      seen += differs;
+    }
+  }
+  std::printf("translucent volume: %d pixels wrote depth; the volume behind it: %d of %d pixels seen\n",
+    glassDepths, seen, covered);
+  check(glassDepths == 0, "a translucent volume writes no depth");
+  check(covered > 1000 && seen > covered * 9 / 10, "an opaque volume behind a translucent one shows through it");
+  // Drawn back to front (the renderer's culler sorts them), the translucent one in front is
+  // composited over the other: the image of the volumes added in that order.
+  vtkNew<vtkFrustumCoverageCuller> sorter;
+  sorter->SetSortingStyleToBackToFront();
+  ren->GetCullers()->AddItem(sorter);
+  win->Render();
+  buffers(sortedZ, sortedRgb);
+  ren->GetCullers()->RemoveAllItems();
+  ren->RemoveVolume(vol);
+  ren->AddVolume(vol); // now after `other`
+  win->Render();
+  buffers(reorderedZ, reorderedRgb);
+  check(sortedRgb == reorderedRgb && sortedZ == reorderedZ && sortedRgb != bothRgb,
+    "sorted back to front, the translucent volume in front is composited over the other");
   return ok && result == vtkRegressionTester::PASSED ? EXIT_SUCCESS : EXIT_FAILURE;
 }
