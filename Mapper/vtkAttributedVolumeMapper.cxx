@@ -650,6 +650,43 @@ std::string FrameBuilder::Arrays(
   return std::string();
 }
 
+/// Where a light is this frame, in world coordinates: where the renderer's light following
+/// (vtkRenderer::UpdateLightsGeometryToFollowCamera, which only a window frame runs) puts
+/// headlights and camera lights for the current camera, then the light's transform, as
+/// vtkLight::GetTransformedPosition does. A headless frame, or one after the camera moved, is
+/// lit as the window frame of that camera is, and the user's light is not changed.
+void LightGeometry(vtkRenderer* ren, vtkLight* l, double p[3], double f[3])
+{
+  l->GetPosition(p);
+  l->GetFocalPoint(f);
+  vtkMatrix4x4* m = l->GetTransformMatrix();
+  vtkCamera* cam = ren->GetActiveCamera();
+  if (ren->GetLightFollowCamera() && cam)
+  {
+    if (l->LightTypeIsHeadlight())
+    {
+      cam->GetPosition(p);
+      cam->GetFocalPoint(f);
+    }
+    else if (l->LightTypeIsCameraLight())
+    {
+      m = cam->GetCameraLightTransformMatrix();
+    }
+  }
+  if (m)
+  {
+    for (double* q : { p, f })
+    {
+      double h[4] = { q[0], q[1], q[2], 1.0 };
+      m->MultiplyPoint(h, h);
+      for (int a = 0; a < 3; ++a)
+      {
+        q[a] = h[a];
+      }
+    }
+  }
+}
+
 std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
 {
   frame.Lights.clear();
@@ -666,8 +703,7 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     }
     avol::LightDesc d;
     double p[3], f[3], c[3];
-    l->GetTransformedPosition(p);
-    l->GetTransformedFocalPoint(f);
+    LightGeometry(ren, l, p, f);
     d.Positional = l->GetPositional() != 0;
     d.Position = avol::dvec3(p[0], p[1], p[2]);
     const avol::dvec3 dir = d.Position - avol::dvec3(f[0], f[1], f[2]);

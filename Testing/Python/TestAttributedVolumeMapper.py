@@ -1,5 +1,6 @@
 """The mapper from Python: a phantom rendered headless, its values checked against the
-phantom's exact ray intersections, statistics and errors readable."""
+phantom's exact ray intersections, statistics and errors readable, lights following the
+camera."""
 import math
 import sys
 
@@ -87,6 +88,48 @@ r = [0.0, 0.0]
 table.GetRange(1, r)
 check(r == [100.0, 255.0], "the range is unchanged: %s" % r)
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1, "renders again after the fix")
+
+# Headlights and camera lights follow the camera in a headless frame too (the renderer moves
+# them only in a window frame), and the user's lights are not changed.
+from vtkmodules.vtkRenderingCore import vtkLight
+
+
+def colors(renderer):
+    out = vtkImageData()
+    check(mapper.RenderToImage(renderer, volume, 32, 24, out) == 1, "RenderToImage with lights")
+    a = out.GetPointData().GetArray("Color")
+    return [a.GetValue(i) for i in range(a.GetNumberOfValues())]
+
+
+def renderer_with(*lights):
+    r = vtkRenderer()
+    r.SetActiveCamera(cam)
+    for light in lights:
+        r.AddLight(light)
+    return r
+
+
+automatic = colors(renderer_with())  # the mapper's own headlight at the camera
+headlight = vtkLight()
+headlight.SetLightTypeToHeadlight()  # at vtkLight's default (0, 0, 1) until it follows
+check(colors(renderer_with(headlight)) == automatic, "a headlight is at the camera")
+check(headlight.GetPosition() == (0.0, 0.0, 1.0), "the headlight itself is unchanged")
+camera_light = vtkLight()
+camera_light.SetLightTypeToCameraLight()
+camera_light.SetPosition(1, 1, 1)  # camera coordinates: above, right, toward the viewer
+scene_light = vtkLight()
+scene_light.SetLightTypeToSceneLight()
+scene_light.SetPosition(1, 1, 1)
+scene_light.SetTransformMatrix(cam.GetCameraLightTransformMatrix())
+lit = colors(renderer_with(camera_light))
+check(lit == colors(renderer_with(scene_light)), "a camera light is placed by the camera")
+check(lit != automatic, "the camera light is not the headlight")
+cam.Azimuth(60)
+cam.OrthogonalizeViewUp()
+ren.ResetCameraClippingRange()
+check(colors(renderer_with(headlight)) == colors(renderer_with()), "the headlight follows the camera")
+scene_light.SetTransformMatrix(cam.GetCameraLightTransformMatrix())
+check(colors(renderer_with(camera_light)) == colors(renderer_with(scene_light)), "so does the camera light")
 
 if failures:
     print("%d failure(s)" % len(failures))
