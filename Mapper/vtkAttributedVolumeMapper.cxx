@@ -1535,6 +1535,37 @@ int vtkAttributedVolumeMapper::GetNumberOfTableBuilds() const
   return this->Impl->Caster.GetTableBuilds();
 }
 
+// The clamped settings, as vtkSetClampMacro but refusing NaN (which the macro's clamp passes).
+void vtkAttributedVolumeMapper::SetClamped(double& member, double value, double lo, double hi, const char* name)
+{
+  if (std::isnan(value))
+  {
+    vtkErrorMacro("Set" << name << ": not a number; it stays " << member << ".");
+    return;
+  }
+  value = std::min(std::max(value, lo), hi);
+  if (value != member)
+  {
+    member = value;
+    this->Modified();
+  }
+}
+
+void vtkAttributedVolumeMapper::SetImageSampleDistance(double d)
+{
+  this->SetClamped(this->ImageSampleDistance, d, 1.0, 16.0, "ImageSampleDistance");
+}
+
+void vtkAttributedVolumeMapper::SetMaximumImageSampleDistance(double d)
+{
+  this->SetClamped(this->MaximumImageSampleDistance, d, 1.0, 16.0, "MaximumImageSampleDistance");
+}
+
+void vtkAttributedVolumeMapper::SetColorDepth(double d)
+{
+  this->SetClamped(this->ColorDepth, d, 0.0, 16.0, "ColorDepth");
+}
+
 void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
@@ -1565,14 +1596,21 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AttributeThreshold: " << this->AttributeThreshold << "\n";
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
+  os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
   os << indent << "AutoAdjustImageSampleDistance: " << this->AutoAdjustImageSampleDistance << "\n";
   os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
   os << indent << "PickedLabel: " << this->PickedLabel << (this->PickedHit ? "" : " (no hit)") << "\n";
+  os << indent << "PickedHit: " << this->PickedHit << "\n";
+  os << indent << "PickedPosition: (" << this->PickedPosition[0] << ", " << this->PickedPosition[1] << ", "
+     << this->PickedPosition[2] << ")\n";
+  os << indent << "PickedNormal: (" << this->PickedNormal[0] << ", " << this->PickedNormal[1] << ", "
+     << this->PickedNormal[2] << ")\n";
   os << indent << "EmptySpaceSkipping: " << this->EmptySpaceSkipping << "\n";
   os << indent << "UseReferenceKernel: " << this->UseReferenceKernel << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "LastNumberOfThreads: " << this->LastNumberOfThreads << "\n";
   os << indent << "Shadows: " << this->Shadows << "\n";
   os << indent << "ColorArrayName: " << (this->ColorArrayName ? this->ColorArrayName : "(none)") << "\n";
   os << indent << "ColorDepth: " << this->ColorDepth << "\n";

@@ -228,14 +228,15 @@ public:
    * the mapper raises the image sample distance, up to MaximumImageSampleDistance, so that a
    * frame takes about 1 / DesiredUpdateRate, from the time per ray of its previous frames; the
    * full-quality frame follows when the interaction stops (StillUpdateRate).
-   * GetLastImageSampleDistance tells what the last frame used.
+   * GetLastImageSampleDistance tells what the last frame used. Both are clamped to [1, 16];
+   * NaN is refused with an error (the value stays).
    */
-  vtkSetClampMacro(ImageSampleDistance, double, 1.0, 16.0);
+  virtual void SetImageSampleDistance(double);
   vtkGetMacro(ImageSampleDistance, double);
   vtkSetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
   vtkGetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
   vtkBooleanMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
-  vtkSetClampMacro(MaximumImageSampleDistance, double, 1.0, 16.0);
+  virtual void SetMaximumImageSampleDistance(double);
   vtkGetMacro(MaximumImageSampleDistance, double);
   vtkGetMacro(LastImageSampleDistance, double);
   ///@}
@@ -298,11 +299,12 @@ public:
    * Surface colour from an RGB(A) unsigned char point array of the input (paper §2.5.1, fig. 6,
    * 13): when set, each surface point takes its colour from this array, interpolated
    * ColorDepth voxels underneath the surface along the normal (0: at the boundary, which mixes
-   * in the neighbour's colour; the paper used 1-2). nullptr (default): the object table's colours.
+   * in the neighbour's colour; the paper used 1-2; clamped to [0, 16], NaN refused with an
+   * error). nullptr (default): the object table's colours.
    */
   vtkSetStringMacro(ColorArrayName);
   vtkGetStringMacro(ColorArrayName);
-  vtkSetClampMacro(ColorDepth, double, 0.0, 16.0);
+  virtual void SetColorDepth(double);
   vtkGetMacro(ColorDepth, double);
   ///@}
 
@@ -439,6 +441,7 @@ protected:
   vtkTypeBool StageTiming = 0;
 
 private:
+  void SetClamped(double& member, double value, double lo, double hi, const char* name);
   vtkAttributedVolumeMapper(const vtkAttributedVolumeMapper&) = delete;
   void operator=(const vtkAttributedVolumeMapper&) = delete;
 

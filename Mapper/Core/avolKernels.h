@@ -39,8 +39,6 @@ struct Generic
   bool MultiVolume;
 };
 
-// Longest ray, in samples: a bound on every march whatever the input.
-constexpr std::int64_t MaxSamplesPerRay = std::int64_t(1) << 24;
 
 /// Whether a gray value lies in a threshold object's range (NaN does not).
 inline bool InRange(const RayCaster::Object& o, float g)

@@ -204,6 +204,25 @@ std::string RayCaster::Prepare(const Frame& frame)
           << ": more than 2^52 samples from the near to the far plane";
       return err.str();
     }
+    // No ray inside the volume is longer than its longest diagonal: refuse a sample distance
+    // that would cut a ray short at MaxSamplesPerRay (an image silently missing its far part).
+    double longest = 0;
+    for (int c = 0; c < 4; ++c)
+    {
+      dvec3 diagonal(0.0);
+      for (int a = 0; a < 3; ++a)
+      {
+        const double extent = lv.Dims[a] > 1 ? lv.Dims[a] - 1.0 : 1.0;
+        diagonal[a] = (a == 0 && (c & 1)) || (a == 1 && (c & 2)) ? -extent : extent;
+      }
+      longest = std::max(longest, glm::length(dmat3(frame.IndexToWorld) * diagonal));
+    }
+    if (!(longest / s.SampleDistance < double(MaxSamplesPerRay)))
+    {
+      err << "the sample distance " << s.SampleDistance << " is too small for the volume: its longest diagonal ("
+          << longest << ") would need more than 2^24 samples";
+      return err.str();
+    }
   }
 
   // The object table: lookup table and active macro-cells only when it (or the data) changed.

@@ -20,6 +20,10 @@
 namespace avol
 {
 
+/// Longest ray, in samples: a bound on every march whatever the input. Prepare refuses a
+/// sample distance that would need more samples along the volume's longest line.
+constexpr std::int64_t MaxSamplesPerRay = std::int64_t(1) << 24;
+
 struct Tile
 {
   int X0, Y0, X1, Y1; ///< pixels [X0, X1) x [Y0, Y1)

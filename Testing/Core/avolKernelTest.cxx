@@ -588,6 +588,13 @@ TEST(Prepare, RejectsBadFramesWithAMessage)
   bad = f;
   bad.Settings.SampleDistance = 1e-18;
   EXPECT_NE(rc.Prepare(bad).find("sample distance"), std::string::npos);
+  // A sample distance that would cut rays inside the volume short: more than 2^24 samples
+  // along its longest diagonal (81 voxels) is refused; a little less renders.
+  bad = f;
+  bad.Settings.SampleDistance = 4.8e-6;
+  EXPECT_NE(rc.Prepare(bad).find("too small for the volume"), std::string::npos);
+  bad.Settings.SampleDistance = 4.9e-6;
+  EXPECT_EQ(rc.Prepare(bad), "");
   // A near plane 1e14 voxels away (a spacing of 1e-12 along x): index-space rays would lose
   // subvoxel precision.
   bad = f;

@@ -1919,9 +1919,12 @@ TEST(Randomized, OracleNeverChangesAnImage)
 // =============================================================================================
 // Bounds of every loop.
 
-TEST(Bounds, TinySampleDistanceIsCappedPerRay)
+TEST(Bounds, TinySampleDistanceIsRefusedNotCutShort)
 {
-  // dt = 1e-9 voxel: 1.6e10 lattice points on the ray; the march is capped at 2^24 + 3 samples.
+  // Every march is capped at MaxSamplesPerRay (2^24) samples; a sample distance that would need
+  // more along the volume's longest diagonal (15 sqrt 3 = 26 voxels here) is refused instead of
+  // cutting rays short (dt = 1e-9 voxel: 1.6e10 lattice points; the image silently lost its
+  // far part). Just above the limit, a ray along x takes every sample of its 15 voxels.
   Data d(16, 16, 16);
   d.FillIndex([](int, int, int) { return 0; }, [](int, int, int) { return 0; });
   Frame f = d.MakeFrame();
@@ -1930,9 +1933,12 @@ TEST(Bounds, TinySampleDistanceIsCappedPerRay)
   f.Settings.EmptySpaceSkipping = false;
   SingleRay(f, dvec3(-1, 7.5, 7.5), dvec3(1, 0, 0), 40);
   RayCaster rc;
+  EXPECT_NE(rc.Prepare(f).find("too small for the volume"), std::string::npos);
+  f.Settings.SampleDistance = 15 * std::sqrt(3.0) / double(MaxSamplesPerRay) * 1.01;
   const Image img = PrepareAndCast(rc, f);
   CheckImage(rc, img);
-  EXPECT_LE(img.Stats.Samples, (std::uint64_t(1) << 24) + 3);
+  EXPECT_LE(img.Stats.Samples, std::uint64_t(MaxSamplesPerRay) + 3);
+  EXPECT_GE(double(img.Stats.Samples), 15.0 / f.Settings.SampleDistance);
 }
 
 // =============================================================================================

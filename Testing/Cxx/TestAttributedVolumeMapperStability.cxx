@@ -555,6 +555,16 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
       { "spacing 1e-12 along x", [&] { v.Image->SetSpacing(1e-12, 1, 1); },
         [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
+      { "a sample distance needing 2^24 samples a ray",
+        [&] {
+          r.Mapper->AutoAdjustSampleDistancesOff();
+          r.Mapper->SetSampleDistance(1e-6); // rays used to be cut short silently
+        },
+        [&] {
+          r.Mapper->AutoAdjustSampleDistancesOn();
+          r.Mapper->SetSampleDistance(1);
+        },
+        "too small for the volume" },
       { "a clipping plane with a NaN origin",
         [&] {
           vtkNew<vtkPlane> plane;
@@ -599,6 +609,23 @@ int TestAttributedVolumeMapperStability(int, char*[])
     before = r.Errors->Errors;
     EXPECT(!r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, nullptr) && r.Errors->Errors > before,
       "no output image refused");
+    // NaN passes VTK's clamp macros (a NaN image sample distance made a 1x1 window image):
+    // the clamped settings refuse it with an error and keep their value, without Modified.
+    const vtkMTimeType mtime = r.Mapper->GetMTime();
+    before = r.Errors->Errors;
+    r.Mapper->SetImageSampleDistance(std::nan(""));
+    r.Mapper->SetMaximumImageSampleDistance(std::nan(""));
+    r.Mapper->SetColorDepth(std::nan(""));
+    EXPECT(r.Errors->Errors == before + 3 && r.Mapper->GetImageSampleDistance() == 1 &&
+        r.Mapper->GetMaximumImageSampleDistance() == 4 && r.Mapper->GetColorDepth() == 1 &&
+        r.Mapper->GetMTime() == mtime,
+      "NaN clamped settings refused (%d errors)", r.Errors->Errors - before);
+    r.Mapper->SetImageSampleDistance(100);
+    r.Mapper->SetColorDepth(-1);
+    EXPECT(r.Mapper->GetImageSampleDistance() == 16 && r.Mapper->GetColorDepth() == 0 && r.Mapper->GetMTime() > mtime,
+      "out-of-range clamped settings are clamped");
+    r.Mapper->SetImageSampleDistance(1);
+    r.Mapper->SetColorDepth(1);
   }
 
   // A camera turned away from the volume: VTK's ResetCameraClippingRange then puts the near
