@@ -3,6 +3,7 @@
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeDisplay.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
@@ -29,6 +30,7 @@
 #include "vtkTimerLog.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
+#include "vtkWeakPointer.h"
 
 #include "avolRayCaster.h"
 
@@ -287,6 +289,42 @@ struct vtkAttributedVolumeMapper::Internals
   int DrawnSize[2] = { 0, 0 };
   double SecondsPerRay = 0; // running estimate from full frames, for the interactive LOD
   double Overhead = 0;      // the renderer's time beyond our rays (display, frame set-up), seconds
+  // The frames DrawnFor has started (its StartEvent), and the one the image was drawn in: a
+  // later frame that did not draw this volume (hidden, removed, culled) left nothing of it
+  // on screen to pick.
+  vtkWeakPointer<vtkRenderer> Watched;
+  unsigned long WatchTag = 0;
+  unsigned long FramesStarted = 0, DrawnInFrame = 0;
+
+  /// Counts the frames of the renderer drawn for (from now: this call is inside its frame).
+  void WatchFrames(vtkRenderer* ren)
+  {
+    if (this->Watched != ren)
+    {
+      this->Unwatch();
+      vtkNew<vtkCallbackCommand> started;
+      started->SetClientData(this);
+      started->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        ++static_cast<Internals*>(self)->FramesStarted;
+      });
+      this->WatchTag = ren->AddObserver(vtkCommand::StartEvent, started);
+      this->Watched = ren;
+    }
+    this->DrawnInFrame = this->FramesStarted;
+  }
+  void Unwatch()
+  {
+    if (this->Watched)
+    {
+      this->Watched->RemoveObserver(this->WatchTag);
+    }
+    this->Watched = nullptr;
+  }
+  bool DrawnInLastFrameOf(vtkRenderer* ren) const
+  {
+    return ren && this->DrawnFor == ren && this->Watched == ren && this->DrawnInFrame == this->FramesStarted;
+  }
+  ~Internals() { this->Unwatch(); }
 };
 
 vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
@@ -1347,6 +1385,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height);
     impl.DrawnFor = ren;
+    impl.WatchFrames(ren);
     const int viewport[4] = { vx, vy, vw, vh };
     std::copy(viewport, viewport + 4, impl.DrawnViewport);
     impl.DrawnSize[0] = width;
@@ -1364,7 +1403,7 @@ int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double di
   this->PickedHit = false;
   std::fill(this->PickedPosition, this->PickedPosition + 3, 0.0);
   std::fill(this->PickedNormal, this->PickedNormal + 3, 0.0);
-  if (!ren || impl.DrawnFor != ren || !this->GetInputDataObject(0, 0))
+  if (!impl.DrawnInLastFrameOf(ren) || !this->GetInputDataObject(0, 0))
   {
     return -1; // (without an input the volume is not rendered, nor its frame current)
   }

@@ -246,8 +246,9 @@ public:
    * Picks the structure drawn at a display pixel of the renderer by the last Render: returns
    * its label (0 also where no structure was drawn: GetPickedHit tells; -1 if this renderer
    * has no frame of this mapper yet, if the last frame failed, if the mapper has no input any
-   * more, or if the mapper's last frame was drawn for another renderer: one mapper keeps the
-   * image of its last frame only; give each renderer a mapper of its own to pick in both).
+   * more, if the renderer's last frame did not draw this volume (hidden, removed, culled), or
+   * if the mapper's last frame was drawn for another renderer: one mapper keeps the image of
+   * its last frame only; give each renderer a mapper of its own to pick in both).
    * Consistent with what was drawn, clipping and transparency included (the front-most
    * surface that contributed to the pixel). The subvoxel surface point and its normal (world
    * coordinates) and the object's name are kept for GetPicked*.

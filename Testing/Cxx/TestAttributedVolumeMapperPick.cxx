@@ -114,6 +114,23 @@ int TestAttributedVolumeMapperPick(int, char*[])
   Check(mapper->Pick(ren, -5, 10) == 0 && !mapper->GetPickedHit() && std::strlen(mapper->GetPickedName()) == 0,
     "outside the viewport: nothing");
 
+  // A frame of the renderer without the volume (hidden, removed) leaves nothing to pick, and
+  // the next frame with it picks again (the picks used to name the hidden structure).
+  vtkVolume* shown = vol;
+  Check(mapper->Pick(ren, 100, 80) == 1, "the outer shell at the centre");
+  shown->VisibilityOff();
+  win->Render();
+  Check(mapper->Pick(ren, 100, 80) == -1 && !mapper->GetPickedHit(), "hidden: nothing to pick");
+  shown->VisibilityOn();
+  win->Render();
+  Check(mapper->Pick(ren, 100, 80) == 1, "shown again: picked again");
+  ren->RemoveVolume(shown);
+  win->Render();
+  Check(mapper->Pick(ren, 100, 80) == -1, "removed: nothing to pick");
+  ren->AddVolume(shown);
+  win->Render();
+  Check(mapper->Pick(ren, 100, 80) == 1, "added again: picked again");
+
   // Transparency: the outer shell half transparent; the pick names it (front-most contributor).
   table->SetOpacity(1, 0.4);
   win->Render();
