@@ -11,11 +11,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <map>
+#include <new>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
 
 vtkStandardNewMacro(vtkAttributedObjectTableReader);
 
@@ -106,19 +108,53 @@ std::string Extension(const std::string& path)
   return dot == std::string::npos ? std::string() : ToLower(base.substr(dot));
 }
 
+/// Label tables and palettes are small: a bigger file is not one (and /dev/zero ends here).
+constexpr std::size_t kMaxFileSize = std::size_t(64) << 20;
+
 /// The file's bytes, or false (with a message) if it cannot be read.
 bool Slurp(const std::string& path, std::string& bytes, std::string& err)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  // A directory opens as a file and fails on the first read.
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && (st.st_mode & S_IFMT) == S_IFDIR)
   {
-    err = "cannot open " + path;
+    err = path + " is a directory";
     return false;
   }
-  bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad())
+  // libstdc++'s filebuf throws std::ios_base::failure from a failed read(2) (EIO, EISDIR) even
+  // when the stream's exceptions are off; that, and running out of memory, is a read error.
+  try
   {
-    err = "error while reading " + path;
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+    {
+      err = "cannot open " + path;
+      return false;
+    }
+    bytes.clear();
+    char chunk[65536];
+    while (in)
+    {
+      in.read(chunk, sizeof(chunk));
+      bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+      if (bytes.size() > kMaxFileSize)
+      {
+        err = path + " is larger than " + std::to_string(kMaxFileSize >> 20) +
+          " MiB, too large for a label table or palette";
+        bytes.clear();
+        return false;
+      }
+    }
+    if (in.bad())
+    {
+      err = "error while reading " + path;
+      return false;
+    }
+  }
+  catch (const std::exception& e)
+  {
+    err = "error while reading " + path + " (" + e.what() + ")";
+    bytes.clear();
     return false;
   }
   return true;
@@ -591,6 +627,22 @@ void vtkAttributedObjectTableReader::Fail(const std::string& message)
 int vtkAttributedObjectTableReader::Read(vtkAttributedObjectTable* table)
 {
   this->ErrorMessage.clear();
+  // Running out of memory (a huge file) is an error of this Read, not of the program; the
+  // table is only replaced at the end, so it is then unchanged.
+  try
+  {
+    return this->ReadTable(table);
+  }
+  catch (const std::bad_alloc&)
+  {
+    this->Fail("Out of memory while reading the label table " +
+      std::string(this->FileName ? this->FileName : "") + ".");
+    return 0;
+  }
+}
+
+int vtkAttributedObjectTableReader::ReadTable(vtkAttributedObjectTable* table)
+{
   if (!table)
   {
     this->Fail("Read needs a vtkAttributedObjectTable to fill.");

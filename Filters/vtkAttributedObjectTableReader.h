@@ -173,6 +173,8 @@ private:
 
   std::string ErrorMessage;
   void Fail(const std::string& message);
+  /// Read without the guard against running out of memory.
+  int ReadTable(vtkAttributedObjectTable* table);
 };
 
 #endif

@@ -316,6 +316,31 @@ void TestMalformed()
   CHECK(f.Reader->Read(f.Table) == 0);
   CHECK(f.Reader->Read(nullptr) == 0);
 
+  // A directory opens as a file and fails on its first read (libstdc++ threw from there): an
+  // error, as the table file and as the palette, and the table is unchanged.
+  Fixture dir;
+  dir.Table->SetObject(42, "before", 1, 2, 0.1, 0.2, 0.3);
+  const vtkMTimeType beforeDir = dir.Table->GetMTime();
+  CHECK(dir.Read(tempDir) == 0);
+  CHECK(dir.Log->Errors == 1);
+  CHECK(std::string(dir.Reader->GetErrorMessage()).find(tempDir + " is a directory") !=
+    std::string::npos);
+  dir.Reader->SetLookupTableFileName(tempDir.c_str());
+  CHECK(dir.Read(Write("dir-palette.txt", "1 Precentral_L 2001\n")) == 0);
+  CHECK(dir.Log->Errors == 2);
+  CHECK(std::string(dir.Reader->GetErrorMessage()).find("cannot read the palette: " + tempDir +
+          " is a directory") != std::string::npos);
+  CHECK(dir.Table->GetNumberOfObjects() == 1 && dir.Table->GetMTime() == beforeDir);
+  // /dev/zero never ends: refused once it is larger than any label table.
+  struct stat zero;
+  if (::stat("/dev/zero", &zero) == 0)
+  {
+    dir.Reader->SetLookupTableFileName(nullptr);
+    CHECK(dir.Read("/dev/zero") == 0);
+    CHECK(std::string(dir.Reader->GetErrorMessage()).find("too large") != std::string::npos);
+    CHECK(dir.Table->GetNumberOfObjects() == 1 && dir.Table->GetMTime() == beforeDir);
+  }
+
   // A duplicate label is a warning; the first entry wins (FreeSurfer's behaviour).
   Fixture d;
   CHECK(d.Read(Write("dup.ctbl", "1 first 1 2 3 255\n1 second 4 5 6 255\n")) == 1);

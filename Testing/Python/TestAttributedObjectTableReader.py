@@ -119,6 +119,18 @@ check(len(log.errors) == 1 and "broken.ctbl:3:" in log.errors[-1], "error names 
 check("broken.ctbl:3:" in reader.GetErrorMessage(), "GetErrorMessage")
 check(table.GetNumberOfObjects() == 1 and table.GetName(42) == "kept", "table untouched")
 
+# A directory as the table or the palette: an error, not an uncaught C++ exception (abort).
+dir_reader = R()
+dir_log = Catcher(dir_reader)
+dir_reader.SetFileName(folder)
+check(dir_reader.Read(table) == 0, "a directory is not read")
+check(len(dir_log.errors) == 1 and "is a directory" in dir_log.errors[-1], "directory error")
+dir_reader.SetFileName(write("dir-palette.txt", "1 Precentral_L 2001\n"))
+dir_reader.SetLookupTableFileName(folder)
+check(dir_reader.Read(table) == 0, "a directory palette is not read")
+check(len(dir_log.errors) == 2 and "is a directory" in dir_log.errors[-1], "directory palette error")
+check(table.GetNumberOfObjects() == 1 and table.GetName(42) == "kept", "table untouched by directories")
+
 check(R.GetFormatFromString("ITKSNAP") == R.ITKSNAP and R.GetFormatAsString(R.MRICRON) == "mricron",
       "format names")
 
