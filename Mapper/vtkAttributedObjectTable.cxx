@@ -170,7 +170,8 @@ const vtkAttributedObjectTable::Entry* vtkAttributedObjectTable::Find(vtkIdType 
 
 void vtkAttributedObjectTable::SetName(vtkIdType label, const char* name)
 {
-  if (Entry* e = this->Find(label, "name"))
+  Entry* e = this->Find(label, "name");
+  if (e && e->Name != (name ? name : ""))
   {
     e->Name = name ? name : "";
     this->Modified();
@@ -215,7 +216,8 @@ void vtkAttributedObjectTable::SetColor(vtkIdType label, double r, double g, dou
                                       << " must be finite and not negative; not set.");
     return;
   }
-  if (Entry* e = this->Find(label, "colour"))
+  Entry* e = this->Find(label, "colour");
+  if (e && (e->Color[0] != r || e->Color[1] != g || e->Color[2] != b))
   {
     e->Color[0] = r;
     e->Color[1] = g;
@@ -240,7 +242,8 @@ void vtkAttributedObjectTable::SetOpacity(vtkIdType label, double opacity)
     vtkErrorMacro("Opacity of label " << label << " must be in [0, 1], not " << opacity << ".");
     return;
   }
-  if (Entry* e = this->Find(label, "opacity"))
+  Entry* e = this->Find(label, "opacity");
+  if (e && e->Opacity != opacity)
   {
     // Zero opacity hides the object: that changes which macro-cells are empty.
     const bool hiddenChanged = (e->Opacity > 0) != (opacity > 0);
@@ -338,16 +341,29 @@ void vtkAttributedObjectTable::SetColorEllipsoid(
     }
   }
   // M = diag(1 / radii) x axes: row a projects onto axis a and scales by its radius.
-  e->ColorClass = true;
+  double metric[9];
   for (int a = 0; a < 3; ++a)
   {
-    e->ColorCentre[a] = centre[a];
     for (int k = 0; k < 3; ++k)
     {
-      e->ColorMetric[3 * a + k] = r[3 * a + k] / radii[a];
+      metric[3 * a + k] = r[3 * a + k] / radii[a];
     }
   }
+  if (e->ColorClass && std::equal(centre, centre + 3, e->ColorCentre) &&
+    std::equal(metric, metric + 9, e->ColorMetric))
+  {
+    return; // the ellipsoid it has
+  }
+  e->ColorClass = true;
+  std::copy(centre, centre + 3, e->ColorCentre);
+  std::copy(metric, metric + 9, e->ColorMetric);
   this->ClassificationModified();
+}
+
+void vtkAttributedObjectTable::SetColorEllipsoid(
+  vtkIdType label, const double centre[3], const double radii[3])
+{
+  this->SetColorEllipsoid(label, centre, radii, nullptr);
 }
 
 void vtkAttributedObjectTable::ClearColorEllipsoid(vtkIdType label)
@@ -404,7 +420,10 @@ void vtkAttributedObjectTable::SetMaterial(
                                         << " must be finite and not negative; not set.");
     return;
   }
-  if (Entry* e = this->Find(label, "material"))
+  Entry* e = this->Find(label, "material");
+  if (e &&
+    (e->Ambient != ambient || e->Diffuse != diffuse || e->Specular != specular ||
+      e->SpecularPower != specularPower))
   {
     e->Ambient = ambient;
     e->Diffuse = diffuse;
@@ -438,23 +457,26 @@ void vtkAttributedObjectTable::DeepCopy(vtkAttributedObjectTable* other)
 void vtkAttributedObjectTable::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
+  os << indent << "ClassificationMTime: " << this->GetClassificationMTime() << "\n";
   os << indent << "NumberOfObjects: " << this->GetNumberOfObjects() << "\n";
+  vtkIndent next = indent.GetNextIndent();
   for (const Entry& e : this->Impl->Entries)
   {
-    os << indent.GetNextIndent() << e.Label << " \"" << e.Name << "\" ";
+    // Every member of the entry, whichever classification is in use (a manual object keeps its
+    // range, an ellipsoid-classified one its range and manual flag, for when they come back).
+    os << next << e.Label << " \"" << e.Name << "\"" << (e.Manual ? " manual" : "")
+       << (e.ColorClass ? " colour-classified" : "") << " range [" << e.Lower << ", " << e.Upper
+       << "] on volume " << e.Volume << " colour (" << e.Color[0] << ", " << e.Color[1] << ", "
+       << e.Color[2] << ") opacity " << e.Opacity << (e.Visible ? " visible" : " hidden")
+       << " material ambient " << e.Ambient << " diffuse " << e.Diffuse << " specular "
+       << e.Specular << " power " << e.SpecularPower << "\n";
     if (e.ColorClass)
     {
-      os << "RGB ellipsoid around (" << e.ColorCentre[0] << ", " << e.ColorCentre[1] << ", " << e.ColorCentre[2] << ")";
+      const double* m = e.ColorMetric;
+      os << next.GetNextIndent() << "RGB ellipsoid around (" << e.ColorCentre[0] << ", "
+         << e.ColorCentre[1] << ", " << e.ColorCentre[2] << "), metric (" << m[0] << ", " << m[1]
+         << ", " << m[2] << "; " << m[3] << ", " << m[4] << ", " << m[5] << "; " << m[6] << ", "
+         << m[7] << ", " << m[8] << ")\n";
     }
-    else if (e.Manual)
-    {
-      os << "manual";
-    }
-    else
-    {
-      os << "[" << e.Lower << ", " << e.Upper << "] on volume " << e.Volume;
-    }
-    os << " colour (" << e.Color[0] << ", " << e.Color[1] << ", " << e.Color[2] << ") opacity "
-       << e.Opacity << (e.Visible ? "" : " hidden") << "\n";
   }
 }

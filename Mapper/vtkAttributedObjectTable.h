@@ -56,7 +56,8 @@ public:
   ///@{
   /**
    * Per-label properties. Setting a property of a label that is not in the table is an error
-   * (vtkErrorMacro); getters return defaults for it.
+   * (vtkErrorMacro); getters return defaults for it. Setting the value a property already has
+   * changes neither modification time.
    */
   void SetName(vtkIdType label, const char* name);
   const char* GetName(vtkIdType label) const;
@@ -78,10 +79,11 @@ public:
    * cross-sections) instead of the intensity range: the object is where the colour volume
    * (vtkAttributedVolumeMapper::SetColorArrayName), trilinearly interpolated, lies inside the
    * ellipsoid with this centre (0..255 per channel), semi-axis lengths `radii` (> 0) along the
-   * three orthonormal directions `axes` (row-wise, 9 values; nullptr: the R, G, B axes).
-   * ClearColorEllipsoid returns to the range.
+   * three orthonormal directions `axes` (row-wise, 9 values; nullptr, or the overload without
+   * `axes`, which Python can call: the R, G, B axes). ClearColorEllipsoid returns to the range.
    */
   void SetColorEllipsoid(vtkIdType label, const double centre[3], const double radii[3], const double axes[9]);
+  void SetColorEllipsoid(vtkIdType label, const double centre[3], const double radii[3]);
   void ClearColorEllipsoid(vtkIdType label);
   bool GetColorClassified(vtkIdType label) const;
   void SetMaterial(vtkIdType label, double ambient, double diffuse, double specular,

@@ -5,6 +5,7 @@ include("${CMAKE_CURRENT_SOURCE_DIR}/PhantomTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/DisplayTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/MapperTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/ReaderTests.cmake" OPTIONAL)
+include("${CMAKE_CURRENT_SOURCE_DIR}/TableTests.cmake" OPTIONAL)
 include("${CMAKE_CURRENT_SOURCE_DIR}/StabilityTests.cmake" OPTIONAL)
 
 if (avol_tests)

@@ -88,6 +88,14 @@ table.GetRange(1, r)
 check(r == [100.0, 255.0], "the range is unchanged: %s" % r)
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1, "renders again after the fix")
 
+# The colour ellipsoid along the R, G, B axes: Python cannot pass the C++ null axes (None is
+# not 9 values), so there is an overload without them.
+table.SetObject(7, "by colour", 0, 1, 1, 1, 1)
+table.SetColorEllipsoid(7, [200.0, 100.0, 50.0], [10.0, 20.0, 30.0])
+check(table.GetColorClassified(7) and len(table_errors) == 1, "colour ellipsoid without axes")
+table.ClearColorEllipsoid(7)
+table.RemoveObject(7)
+
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)
