@@ -2,7 +2,7 @@
 // head through vtkAttributedVolumeMapper, classical next to reclassified, and writes PNGs and
 // the frame times. Headless: it uses RenderToImage, so it needs no display.
 //
-//   attributedvolume-demo --output out [--size 512]
+//   attributedvolume-demo [--output out] [--size 512]
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -19,13 +19,48 @@
 #include "avolScenes.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
 namespace
 {
+constexpr int kMinSize = 16;
+constexpr int kMaxSize = 16384;
+
+void Usage(std::FILE* to, const char* program)
+{
+  std::fprintf(to,
+    "usage: %s [--output DIR] [--size PIXELS]\n"
+    "  --output DIR    folder of the PNGs (created if missing; default out)\n"
+    "  --size PIXELS   width and height of the images, %d to %d (default 512)\n"
+    "  --help          this text\n",
+    program, kMinSize, kMaxSize);
+}
+
+/// The value of --size, or false (with a message) unless it is an integer in range.
+bool ParseSize(const char* text, int& size)
+{
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (!*text || errno != 0 || !end || *end != '\0')
+  {
+    std::fprintf(stderr, "--size: \"%s\" is not an integer\n", text);
+    return false;
+  }
+  if (v < kMinSize || v > kMaxSize)
+  {
+    std::fprintf(stderr, "--size: %s is out of range [%d, %d]\n", text, kMinSize, kMaxSize);
+    return false;
+  }
+  size = int(v);
+  return true;
+}
+
 /// Renders `frames` times and returns the median ray-casting time (ms); the image of the last.
 double Render(vtkAttributedVolumeMapper* m, vtkRenderer* ren, vtkVolume* vol, int w, int h,
   vtkImageData* out, int frames = 3)
@@ -104,17 +139,33 @@ int main(int argc, char* argv[])
   int size = 512;
   for (int i = 1; i < argc; ++i)
   {
-    if (!std::strcmp(argv[i], "--output") && i + 1 < argc)
+    const bool hasValue = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
+    {
+      Usage(stdout, argv[0]);
+      return 0;
+    }
+    else if ((!std::strcmp(argv[i], "--output") || !std::strcmp(argv[i], "--size")) && !hasValue)
+    {
+      std::fprintf(stderr, "%s needs a value\n", argv[i]);
+      Usage(stderr, argv[0]);
+      return 2;
+    }
+    else if (!std::strcmp(argv[i], "--output"))
     {
       out = argv[++i];
     }
-    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+    else if (!std::strcmp(argv[i], "--size"))
     {
-      size = std::max(16, std::atoi(argv[++i]));
+      if (!ParseSize(argv[++i], size))
+      {
+        return 2;
+      }
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--output DIR] [--size PIXELS]\n", argv[0]);
+      std::fprintf(stderr, "unknown option %s\n", argv[i]);
+      Usage(stderr, argv[0]);
       return 2;
     }
   }
