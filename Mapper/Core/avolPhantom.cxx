@@ -32,6 +32,18 @@ constexpr double kMinStepRelative = 1e-7;
 // shapes here, whose surfaces contain no straight segments to run along).
 constexpr int kMaxMarchSteps = 2000000;
 constexpr int kMaxBisectionSteps = 400;
+// Lengths (spacings, radii, pitches) and coordinates stay within these bounds, so that their
+// squares and products are finite and normal doubles (a spacing of 1e300 or 1e-300 made every
+// distance overflow or vanish: an all-background volume).
+constexpr double kMaxLength = 1e100;
+constexpr double kMinLength = 1e-100;
+// |GaussianNoise| <= sqrt(-2 ln 2^-54) = 8.652 (its smallest uniform is 2^-54).
+constexpr double kMaxNoiseDeviate = 8.66;
+// The walk of a manual helix's centre curve within the grid's slab: at most this many voxels
+// of index length (see ManualHelixVoxels), 5 million steps of 0.2.
+constexpr double kMaxManualHelixLength = 1e6;
+// Walk voxels are clamped to this index range (beyond it they are far off any grid).
+constexpr double kMaxWalkIndex = 1 << 30;
 
 double Square(double x)
 {
@@ -1035,6 +1047,44 @@ std::string Validate(const Shape& s)
       }
       break;
   }
+  if (msg.str().empty())
+  {
+    // Sizes and positions whose squares and products are finite and normal.
+    const auto length = [](double v) { return v >= kMinLength && v <= kMaxLength; };
+    const bool centreOk = std::abs(s.center.x) <= kMaxLength && std::abs(s.center.y) <= kMaxLength &&
+      std::abs(s.center.z) <= kMaxLength;
+    bool sizesOk = true;
+    switch (s.kind)
+    {
+      case ShapeKind::Sphere:
+        sizesOk = length(s.radii.x);
+        break;
+      case ShapeKind::Ellipsoid:
+      case ShapeKind::Box:
+        sizesOk = length(s.radii.x) && length(s.radii.y) && length(s.radii.z);
+        break;
+      case ShapeKind::HalfSpace:
+        break;
+      case ShapeKind::Torus:
+        sizesOk = length(s.majorRadius) && length(s.minorRadius);
+        break;
+      case ShapeKind::HelixTube:
+      case ShapeKind::ManualHelix:
+        sizesOk = length(s.majorRadius) && length(s.minorRadius) && length(s.pitch) &&
+          length(s.pitch * s.turns);
+        break;
+    }
+    if (!centreOk)
+    {
+      msg << "centre coordinates must be within +-" << kMaxLength << ", got (" << s.center.x
+          << ", " << s.center.y << ", " << s.center.z << ")";
+    }
+    else if (!sizesOk)
+    {
+      msg << "shape sizes (radii, half sizes, pitch, helix height) must be " << kMinLength
+          << " to " << kMaxLength << " (their squares must be finite and not vanish)";
+    }
+  }
   if (s.kind != ShapeKind::HalfSpace && s.kind != ShapeKind::Sphere)
   {
     // The frame must be a rotation (the factories make it one).
@@ -1495,6 +1545,17 @@ std::string Grid::Validate() const
   {
     msg << "origin must be finite";
   }
+  else if (!(std::abs(this->origin.x) <= kMaxLength && std::abs(this->origin.y) <= kMaxLength &&
+             std::abs(this->origin.z) <= kMaxLength))
+  {
+    msg << "origin must be within +-" << kMaxLength << ", got (" << this->origin.x << ", "
+        << this->origin.y << ", " << this->origin.z << ")";
+  }
+  else if (!Finite(this->direction[0]) || !Finite(this->direction[1]) ||
+    !Finite(this->direction[2]))
+  {
+    msg << "direction matrix must be finite";
+  }
   else
   {
     // Singular if the determinant is negligible against the column lengths.
@@ -1504,6 +1565,20 @@ std::string Grid::Validate() const
     if (!std::isfinite(det) || !(std::abs(det) > 1e-12 * scale) || !(scale > 0.0))
     {
       msg << "direction matrix must be non-singular (determinant " << det << ")";
+      return msg.str();
+    }
+    // The voxel's edges (spacing times the direction's column lengths) within the bounds of a
+    // length: a spacing of 1e300 or 1e-300 overflowed or flushed every distance to zero.
+    for (int a = 0; a < 3; ++a)
+    {
+      const double edge = this->spacing[a] * glm::length(this->direction[a]);
+      if (!(edge >= kMinLength && edge <= kMaxLength))
+      {
+        msg << "spacing must be " << kMinLength << " to " << kMaxLength
+            << " (times the length of the direction matrix's column), got (" << this->spacing.x
+            << ", " << this->spacing.y << ", " << this->spacing.z << ")";
+        break;
+      }
     }
   }
   return msg.str();
@@ -1653,12 +1728,22 @@ double GaussianNoise(std::uint64_t key, std::uint64_t index)
 
 // ---- Manual helix path --------------------------------------------------------------------------
 
-std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape, const Grid& grid)
+std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape,
+  const Grid& grid,
+  std::string* error)
 {
   using Voxel = std::array<int, 3>;
   std::vector<Voxel> walk;
+  if (error)
+  {
+    error->clear();
+  }
   if (!IsHelix(shape) || !phantom::Validate(shape).empty() || !grid.Validate().empty())
   {
+    if (error)
+    {
+      *error = "not a valid helix on a valid grid";
+    }
     return walk;
   }
   // Walk the centre curve in steps of at most 0.2 voxel in index space (the Frobenius norm
@@ -1674,16 +1759,54 @@ std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape, const Grid
   }
   norm = std::sqrt(norm);
   const double speed = std::hypot(h.a, h.b); // physical length per unit of s
+
+  // Only the part of the curve in the grid's slab along the helix axis can reach a voxel of the
+  // grid: the local z of the grid's box, widened by two voxels, bounds s (z = b s - halfHeight).
+  // A helix of a million turns on a small grid walks a few turns, not the million.
+  double zLow = kInf, zHigh = -kInf;
+  const std::array<int, 6> whole = grid.WholeExtent();
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const dvec3 ijk((corner & 1) ? whole[1] + 2.0 : whole[0] - 2.0,
+      (corner & 2) ? whole[3] + 2.0 : whole[2] - 2.0, (corner & 4) ? whole[5] + 2.0 : whole[4] - 2.0);
+    const double z = ToLocal(shape, grid.IndexToPhysical(ijk)).z;
+    zLow = std::min(zLow, z);
+    zHigh = std::max(zHigh, z);
+  }
+  const double s0 = std::max(0.0, (zLow + h.halfHeight) / h.b);
+  const double s1 = std::min(h.length, (zHigh + h.halfHeight) / h.b);
+  if (!(s0 <= s1))
+  {
+    return walk; // the curve passes above or below the grid
+  }
+  // Bounded work: the part walked may be at most kMaxManualHelixLength voxels long.
+  const double indexLength = (s1 - s0) * speed * norm;
+  if (!(indexLength <= kMaxManualHelixLength))
+  {
+    if (error)
+    {
+      std::ostringstream msg;
+      msg << "the manual helix's centre curve runs " << indexLength
+          << " voxels within the grid's slab along its axis (at most " << kMaxManualHelixLength
+          << "): fewer turns in the grid, a smaller helix radius or a larger pitch";
+      *error = msg.str();
+    }
+    return walk;
+  }
   const double ds = 0.2 / (speed * norm);
-  const long steps = std::max(1L, static_cast<long>(std::ceil(h.length / ds)));
+  const long steps = std::max(1L, static_cast<long>(std::ceil((s1 - s0) / ds)));
+  const auto nearest = [](double x)
+  {
+    // Clamped far off the grid: no int overflow, and consecutive voxels stay neighbours.
+    return static_cast<int>(std::floor(std::min(kMaxWalkIndex, std::max(-kMaxWalkIndex, x)) + 0.5));
+  };
   for (long i = 0; i <= steps; ++i)
   {
-    const double s = h.length * static_cast<double>(i) / static_cast<double>(steps);
+    const double s =
+      i == steps ? s1 : s0 + (s1 - s0) * static_cast<double>(i) / static_cast<double>(steps);
     const dvec3 world = shape.center + shape.rotation * h.Point(s);
     const dvec3 ijk = physicalToIndex * (world - grid.origin);
-    const Voxel v{ { static_cast<int>(std::floor(ijk.x + 0.5)),
-      static_cast<int>(std::floor(ijk.y + 0.5)),
-      static_cast<int>(std::floor(ijk.z + 0.5)) } };
+    const Voxel v{ { nearest(ijk.x), nearest(ijk.y), nearest(ijk.z) } };
     if (walk.empty() || walk.back() != v)
     {
       walk.push_back(v);
@@ -1693,11 +1816,22 @@ std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape, const Grid
   // Thin: from each kept voxel jump to the *last* position of the walk that is a 26-neighbour
   // of it (or itself). Then no later kept voxel can be a neighbour of an earlier non-consecutive
   // one, so the path is one voxel thin; consecutive kept voxels are neighbours by construction.
-  const auto key = [](const Voxel& v)
+  // The key packs 21 bits per axis relative to the walk's box: the walk spans at most
+  // kMaxManualHelixLength voxels (< 2^21 - 2) per axis, so distinct voxels and their
+  // neighbours never share a key (a fixed offset of 2^20 aliased the voxels of a long helix).
+  Voxel low = walk.front();
+  for (const Voxel& v : walk)
   {
-    return (static_cast<std::int64_t>(v[0] + (1 << 20)) << 42) |
-      (static_cast<std::int64_t>(v[1] + (1 << 20)) << 21) |
-      static_cast<std::int64_t>(v[2] + (1 << 20));
+    for (int a = 0; a < 3; ++a)
+    {
+      low[a] = std::min(low[a], v[a]);
+    }
+  }
+  const auto key = [&low](const Voxel& v)
+  {
+    return (static_cast<std::int64_t>(v[0] + 1 - low[0]) << 42) |
+      (static_cast<std::int64_t>(v[1] + 1 - low[1]) << 21) |
+      static_cast<std::int64_t>(v[2] + 1 - low[2]);
   };
   std::unordered_map<std::int64_t, std::size_t> lastPosition;
   for (std::size_t i = 0; i < walk.size(); ++i)
@@ -1947,6 +2081,34 @@ VoxelizeStatus Voxelize(const Scene& scene,
   {
     return fail("manual gray value must be finite");
   }
+  if (buffers.gray)
+  {
+    // Every gray value is a mean of levels (the PSF is a normalized convolution) plus noise of
+    // at most kMaxNoiseDeviate standard deviations: the sum of a voxel's samples and the noisy
+    // value must be finite, and fit a float output (1e308 overflowed the sum or the noise to
+    // +-inf, 1e39 the float).
+    double level = std::abs(scene.GetBackgroundLevel());
+    for (const Shape& s : scene.Shapes())
+    {
+      level = std::max(level, std::abs(s.level));
+    }
+    const double samples = static_cast<double>(options.supersampling) * options.supersampling *
+      options.supersampling;
+    const double reach = options.manual ? std::abs(options.manualGrayValue)
+                                        : level + kMaxNoiseDeviate * options.noiseStdDev;
+    const bool toFloat = buffers.grayType == ScalarType::Float32;
+    if (!std::isfinite(options.manual ? reach : level * samples) || !std::isfinite(reach) ||
+      (toFloat && !(reach <= std::numeric_limits<float>::max())))
+    {
+      std::ostringstream msg;
+      msg << "gray values could reach " << reach << " (levels up to " << level
+          << (options.manual ? ", manual gray value " : ", noise standard deviation ")
+          << (options.manual ? options.manualGrayValue : options.noiseStdDev) << "), beyond "
+          << (toFloat ? "the float32 range (3.40282e+38)" : "the finite doubles")
+          << ": lower the levels or the noise";
+      return fail(msg.str());
+    }
+  }
   const std::size_t count = ExtentSize(extent);
   if (count == 0)
   {
@@ -1977,7 +2139,14 @@ VoxelizeStatus Voxelize(const Scene& scene,
     VoxelPathSet path{
       static_cast<int>(k), { { 1 << 30, -(1 << 30), 1 << 30, -(1 << 30), 1 << 30, -(1 << 30) } }, {}
     };
-    for (const std::array<int, 3>& v : ManualHelixVoxels(ctx.shapes[k], grid))
+    std::string helixProblem;
+    const std::vector<std::array<int, 3>> voxels =
+      ManualHelixVoxels(ctx.shapes[k], grid, &helixProblem);
+    if (!helixProblem.empty())
+    {
+      return fail("shape " + std::to_string(k) + ": " + helixProblem);
+    }
+    for (const std::array<int, 3>& v : voxels)
     {
       if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= grid.dims[0] || v[1] >= grid.dims[1] ||
         v[2] >= grid.dims[2])

@@ -115,7 +115,9 @@ dmat3 RotationXYZDegrees(dvec3 anglesDegrees);
 dmat3 FrameFromAxis(dvec3 axis);
 
 /// Empty if the shape is valid, else a sentence saying what is wrong (e.g. "sphere radius must
-/// be > 0, got -1").
+/// be > 0, got -1"). Sizes (radii, half sizes, pitch, pitch * turns) must be 1e-100 to 1e100 and
+/// the centre's coordinates within +-1e100, so that their squares and products are finite and
+/// do not vanish.
 std::string Validate(const Shape& shape);
 
 // ---- One shape ---------------------------------------------------------------------------------
@@ -244,7 +246,9 @@ struct Grid
   std::array<int, 6> WholeExtent() const;
   /// Volume of one voxel: |det direction| * sx * sy * sz.
   double VoxelVolume() const;
-  /// Empty if valid, else what is wrong (dims >= 1, spacing > 0, finite, direction non-singular).
+  /// Empty if valid, else what is wrong (dims >= 1, spacing > 0, finite, direction finite and
+  /// non-singular, origin within +-1e100, each voxel edge - spacing times the length of the
+  /// direction's column - 1e-100 to 1e100).
   std::string Validate() const;
 };
 
@@ -324,7 +328,10 @@ enum class VoxelizeStatus
 /// streaming update extent): gray = sum_k level_k * coverage_k of the voxel box (background
 /// included), then PSF, then noise; label = LabelAt(voxel centre), except that a ManualHelix
 /// covers exactly its path voxels. Every voxel's value is independent of the extent requested
-/// and of the thread count. `error`, if given, receives the reason of InvalidArguments.
+/// and of the thread count. `error`, if given, receives the reason of InvalidArguments, which
+/// includes gray values that could be non-finite (levels times Supersampling^3, or levels plus
+/// 8.66 noise standard deviations, beyond the doubles) or beyond the float32 range for a
+/// Float32 gray buffer, and a manual helix too long to walk (see ManualHelixVoxels).
 VoxelizeStatus Voxelize(const Scene& scene,
   const Grid& grid,
   const Extent& extent,
@@ -335,8 +342,18 @@ VoxelizeStatus Voxelize(const Scene& scene,
 /// The voxel path of a ManualHelix on a grid, in order along the curve: consecutive voxels are
 /// 26-neighbours and no two non-consecutive ones are (it is one voxel thin), provided the pitch
 /// is at least 3 voxels. It comes from rounding a dense walk along the centre curve to the
-/// nearest voxel and then dropping voxels that a 26-step can skip. May leave the grid.
-std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape, const Grid& grid);
+/// nearest voxel and then dropping voxels that a 26-step can skip. May leave the grid (indices
+/// are clamped to +-2^30).
+///
+/// Only the part of the curve within the grid's slab along the helix axis (the grid's box
+/// widened by 2 voxels, projected on the axis) is walked, so a helix of any number of turns
+/// costs the turns that cross the grid. That part may be at most 1e6 voxels long, in index
+/// units as the walk measures them (physical length times the Frobenius norm of the
+/// physical-to-index matrix: sqrt(3) / h on a grid of spacing h, about 577 000 h of curve);
+/// a longer one gives an empty path and, in `error` if given, the reason (Voxelize then fails).
+std::vector<std::array<int, 3>> ManualHelixVoxels(const Shape& shape,
+  const Grid& grid,
+  std::string* error = nullptr);
 
 } // namespace phantom
 } // namespace avol

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -912,6 +914,92 @@ TEST(PhantomManualHelix, VoxelizedLabelsAreThePath)
   }
 }
 
+// A helix of a million turns on a 16^3 grid: only the turns that cross the grid are walked (the
+// walk of the whole curve took 43 s, and its voxel keys, 21 bits per axis around 0, aliased, so
+// the label map came out empty). Its path in the grid is that of the same curve with 10 turns
+// (an even number of turns more keeps the curve: it starts at angle 0, centred on its axis).
+TEST(PhantomManualHelix, MillionTurnsWalkOnlyTheTurnsInTheGrid)
+{
+  Grid grid;
+  grid.dims = { { 16, 16, 16 } };
+  const Shape many = MakeManualHelix(1, 200.0, dvec3(8.0), dvec3(0, 0, 1), 4.0, 3.0, 1e6, 0.5);
+  const Shape ten = MakeManualHelix(1, 200.0, dvec3(8.0), dvec3(0, 0, 1), 4.0, 3.0, 10.0, 0.5);
+  const auto inGrid = [&](const Shape& h)
+  {
+    std::set<std::array<int, 3>> voxels;
+    for (const std::array<int, 3>& v : ManualHelixVoxels(h, grid))
+    {
+      if (v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < 16 && v[1] < 16 && v[2] < 16)
+      {
+        voxels.insert(v);
+      }
+    }
+    return voxels;
+  };
+  std::string error;
+  EXPECT_LT(ManualHelixVoxels(many, grid, &error).size(), 2000u);
+  EXPECT_TRUE(error.empty()) << error;
+  const std::set<std::array<int, 3>> path = inGrid(many);
+  EXPECT_GT(path.size(), 80u); // 5 1/3 turns of 20 voxels
+  EXPECT_EQ(path, inGrid(ten));
+
+  // The label map is the path, and the ground truth agrees with it.
+  std::vector<std::uint16_t> labels;
+  VoxelizeOptions options;
+  options.manual = true;
+  VoxelizeToDouble(OneShape(many), grid, grid.WholeExtent(), options, &labels);
+  std::size_t labelled = 0;
+  for (const std::array<int, 3>& v : path)
+  {
+    labelled += labels[v[0] + 16 * (v[1] + 16 * v[2])] == 1;
+    EXPECT_LT(ShapeSignedDistance(many, dvec3(v[0], v[1], v[2])) + 0.5, 0.5 * std::sqrt(3.0) + 0.25);
+  }
+  EXPECT_EQ(labelled, path.size());
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), 1), static_cast<std::ptrdiff_t>(path.size()));
+  EXPECT_EQ(OneShape(many).LabelAt(dvec3(12.0, 8.0, 8.0)), 1);
+  EXPECT_EQ(labels[12 + 16 * (8 + 16 * 8)], 1);
+}
+
+// A helix whose turns within the grid's slab are too long to walk is refused, not run for
+// minutes; one far off the grid (indices beyond int) gives no voxel, without overflow.
+TEST(PhantomManualHelix, TooLongInTheGridRefusedFarAwayEmpty)
+{
+  Grid grid;
+  grid.dims = { { 16, 16, 16 } };
+  std::vector<double> gray(16 * 16 * 16);
+  std::vector<std::uint8_t> labels(gray.size(), 7);
+  VoxelBuffers buffers{ ScalarType::Float64, gray.data(), ScalarType::UInt8, labels.data() };
+  VoxelizeOptions options;
+  std::string error;
+  // 6 1/3 turns of radius 2e4 voxels cross the slab: 1.4e6 voxels of index length.
+  const Shape wide = MakeManualHelix(1, 200.0, dvec3(8.0), dvec3(0, 0, 1), 2e4, 3.0, 8.0, 0.5);
+  EXPECT_TRUE(ManualHelixVoxels(wide, grid, &error).empty());
+  EXPECT_NE(error.find("manual helix"), std::string::npos) << error;
+  EXPECT_EQ(Voxelize(OneShape(wide), grid, grid.WholeExtent(), options, buffers, &error),
+    VoxelizeStatus::InvalidArguments);
+  EXPECT_NE(error.find("shape 0: the manual helix's centre curve runs"), std::string::npos)
+    << error;
+  // Radius 1e4: 7e5 voxels, accepted.
+  const Shape wider = MakeManualHelix(1, 200.0, dvec3(8.0), dvec3(0, 0, 1), 1e4, 3.0, 8.0, 0.5);
+  EXPECT_FALSE(ManualHelixVoxels(wider, grid, &error).empty());
+  EXPECT_TRUE(error.empty()) << error;
+
+  const Shape far = MakeManualHelix(1, 200.0, dvec3(1e12, 8, 8), dvec3(0, 0, 1), 4.0, 3.0, 4.0, 0.5);
+  const std::vector<std::array<int, 3>> path = ManualHelixVoxels(far, grid, &error);
+  EXPECT_TRUE(error.empty()) << error;
+  for (const std::array<int, 3>& v : path)
+  {
+    EXPECT_EQ(v[0], 1 << 30);
+  }
+  EXPECT_EQ(Voxelize(OneShape(far), grid, grid.WholeExtent(), options, buffers, &error),
+    VoxelizeStatus::Ok);
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), 0), 16 * 16 * 16);
+  // Above the grid: nothing to walk.
+  const Shape above = MakeManualHelix(1, 200.0, dvec3(8, 8, 100), dvec3(0, 0, 1), 4.0, 3.0, 4.0, 0.5);
+  EXPECT_TRUE(ManualHelixVoxels(above, grid, &error).empty());
+  EXPECT_TRUE(error.empty()) << error;
+}
+
 // ---- Validation, progress, abort, speed ---------------------------------------------------------
 
 TEST(PhantomVoxelize, InvalidArguments)
@@ -950,6 +1038,100 @@ TEST(PhantomVoxelize, InvalidArguments)
     Validate(MakeHelixTube(1, 1.0, dvec3(0.0), dvec3(0, 0, 1), 3.0, 0.0, 1.0, 1.0)).empty());
   EXPECT_FALSE(Validate(MakeEllipsoid(1, 1.0, dvec3(0.0), dvec3(1, 0, 1), dmat3(1.0))).empty());
   EXPECT_FALSE(Validate(MakeSphere(-1, 1.0, dvec3(0.0), 1.0)).empty());
+}
+
+// Gray values that would not be finite, or not fit a float output, are refused (1e308 gave
+// +-inf voxels); so are spacings, sizes and positions whose squares overflow or vanish (a
+// spacing of 1e300 or 1e-300 gave an all-background volume).
+TEST(PhantomVoxelize, NonFiniteGrayAndDegenerateScalesRefused)
+{
+  Grid grid;
+  grid.dims = { { 8, 8, 8 } };
+  std::vector<float> gray32(512);
+  std::vector<double> gray64(512);
+  const VoxelBuffers to32{ ScalarType::Float32, gray32.data(), ScalarType::UInt8, nullptr };
+  const VoxelBuffers to64{ ScalarType::Float64, gray64.data(), ScalarType::UInt8, nullptr };
+  const auto allFinite = [&]()
+  {
+    return std::all_of(gray32.begin(), gray32.end(), [](float v) { return std::isfinite(v); }) &&
+      std::all_of(gray64.begin(), gray64.end(), [](double v) { return std::isfinite(v); });
+  };
+  VoxelizeOptions options;
+  std::string error;
+  const Extent e = grid.WholeExtent();
+  // Levels: 1e308 overflows a voxel's sum of 64 samples, 1e39 a float.
+  EXPECT_EQ(Voxelize(OneShape(MakeSphere(1, 1e308, dvec3(4.0), 2.0)), grid, e, options, to64, &error),
+    VoxelizeStatus::InvalidArguments);
+  EXPECT_NE(error.find("gray values could reach"), std::string::npos) << error;
+  EXPECT_EQ(Voxelize(OneShape(MakeSphere(1, 1e39, dvec3(4.0), 2.0)), grid, e, options, to32, &error),
+    VoxelizeStatus::InvalidArguments);
+  EXPECT_NE(error.find("float32"), std::string::npos) << error;
+  EXPECT_EQ(Voxelize(OneShape(MakeSphere(1, 1e39, dvec3(4.0), 2.0)), grid, e, options, to64, &error),
+    VoxelizeStatus::Ok);
+  EXPECT_EQ(Voxelize(OneShape(MakeSphere(1, -3e38, dvec3(4.0), 2.0)), grid, e, options, to32, &error),
+    VoxelizeStatus::Ok);
+  Scene background = OneShape(MakeSphere(1, 1.0, dvec3(4.0), 2.0));
+  background.SetBackgroundLevel(-1e39);
+  EXPECT_EQ(Voxelize(background, grid, e, options, to32, &error), VoxelizeStatus::InvalidArguments);
+  // Noise: 1e308 overflows; 1e37 (at most 8.66 sigma) fits a float.
+  const Scene sphere = OneShape(MakeSphere(1, 200.0, dvec3(4.0), 2.0));
+  options.noiseStdDev = 1e308;
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to64, &error), VoxelizeStatus::InvalidArguments);
+  EXPECT_NE(error.find("noise"), std::string::npos) << error;
+  options.noiseStdDev = 1e38;
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to32, &error), VoxelizeStatus::InvalidArguments);
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to64, &error), VoxelizeStatus::Ok);
+  options.noiseStdDev = 1e37;
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to32, &error), VoxelizeStatus::Ok);
+  options.noiseStdDev = 0.0;
+  // Manual mode: only the manual gray value counts.
+  options.manual = true;
+  options.manualGrayValue = 1e39;
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to32, &error), VoxelizeStatus::InvalidArguments);
+  EXPECT_EQ(Voxelize(sphere, grid, e, options, to64, &error), VoxelizeStatus::Ok);
+  options.manual = false;
+  EXPECT_TRUE(allFinite());
+
+  // Spacings: a sphere of 3 voxels on grids of spacing h, the same voxels from 1e-90 to 1e90.
+  for (double h : { 1e300, 1e-300, 1e101, 1e-101 })
+  {
+    Grid g = grid;
+    g.spacing = dvec3(1.0, h, 1.0);
+    EXPECT_NE(g.Validate().find("spacing must be 1e-100 to 1e+100"), std::string::npos)
+      << h << ": " << g.Validate();
+  }
+  std::vector<std::uint8_t> reference;
+  for (double h : { 1.0, 1e-90, 1e-10, 1e10, 1e90 })
+  {
+    Grid g = grid;
+    g.spacing = dvec3(h);
+    const Scene scaled = OneShape(MakeSphere(1, 200.0, dvec3(3.6 * h), 3.0 * h));
+    std::vector<std::uint8_t> labels(512);
+    const VoxelBuffers out{ ScalarType::Float64, gray64.data(), ScalarType::UInt8, labels.data() };
+    ASSERT_EQ(Voxelize(scaled, g, e, options, out, &error), VoxelizeStatus::Ok) << h << error;
+    if (reference.empty())
+    {
+      reference = labels;
+      EXPECT_GT(std::count(labels.begin(), labels.end(), 1), 100);
+    }
+    EXPECT_EQ(labels, reference) << h;
+    EXPECT_NEAR(std::accumulate(gray64.begin(), gray64.end(), 0.0) / 200.0,
+      4.0 / 3.0 * kPi * 27.0, 1.0) << h;
+  }
+  Grid huge = grid;
+  huge.direction = dmat3(1e200);
+  EXPECT_FALSE(huge.Validate().empty());
+  Grid farOrigin = grid;
+  farOrigin.origin = dvec3(0.0, 0.0, 1e200);
+  EXPECT_NE(farOrigin.Validate().find("origin"), std::string::npos);
+  // Shapes.
+  EXPECT_NE(Validate(MakeSphere(1, 1.0, dvec3(0.0), 1e300)).find("sizes"), std::string::npos);
+  EXPECT_NE(Validate(MakeSphere(1, 1.0, dvec3(0.0), 1e-300)).find("sizes"), std::string::npos);
+  EXPECT_NE(Validate(MakeSphere(1, 1.0, dvec3(1e200, 0, 0), 1.0)).find("centre"), std::string::npos);
+  EXPECT_FALSE(Validate(MakeBox(1, 1.0, dvec3(0.0), dvec3(1, 1e150, 1), dmat3(1.0))).empty());
+  EXPECT_FALSE(
+    Validate(MakeHelixTube(1, 1.0, dvec3(0.0), dvec3(0, 0, 1), 3.0, 1e90, 1e20, 1.0)).empty());
+  EXPECT_TRUE(Validate(MakeSphere(1, 1.0, dvec3(1e90, 0, 0), 1e-90)).empty());
 }
 
 TEST(PhantomVoxelize, ProgressAndAbort)

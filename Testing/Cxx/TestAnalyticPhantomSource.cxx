@@ -342,6 +342,62 @@ void TestErrors()
   ExpectFailure(source, "GrayScalarType must be");
   source->SetGrayScalarTypeToFloat();
 
+  // Gray values that would be +-inf (1e308 overflowed the noise, the partial-volume sum or the
+  // float) and spacings whose distances overflow or vanish (an all-background volume) are
+  // refused.
+  source->SetNoiseStdDev(1e308);
+  ExpectFailure(source, "gray values could reach");
+  source->SetNoiseStdDev(0.0);
+  source->AddSphere(1, 1e308, 8.0, 8.0, 8.0, 3.0);
+  ExpectFailure(source, "gray values could reach");
+  source->SetPresetToSphere(4.0);
+  source->AddSphere(1, 1e39, 8.0, 8.0, 8.0, 3.0);
+  ExpectFailure(source, "float32");
+  source->SetGrayScalarTypeToDouble();
+  source->Update();
+  CHECK(source->GetOutput()->GetNumberOfPoints() == 16 * 16 * 16);
+  double range[2];
+  source->GetOutput()->GetPointData()->GetScalars()->GetRange(range);
+  CHECK(range[0] == 0.0 && range[1] == 1e39);
+  source->SetGrayScalarTypeToFloat();
+  for (double h : { 1e300, 1e-300 })
+  {
+    source->SetSpacing(h, h, h);
+    source->SetPresetToSphere(4.0);
+    ExpectFailure(source, "spacing must be 1e-100 to 1e+100");
+  }
+  source->SetSpacing(1e-90, 1e-90, 1e-90);
+  source->SetPresetToSphere(4.0);
+  source->Update();
+  source->GetOutput()->GetPointData()->GetArray("Labels")->GetRange(range);
+  CHECK(range[0] == 0.0 && range[1] == 1.0);
+  source->SetSpacing(1.0, 1.0, 1.0);
+  source->SetPresetToSphere(4.0);
+
+  // A manual helix of a million turns: the turns in the grid, in a fraction of a second (the
+  // whole curve took 43 s and gave an empty label map, while LabelAt said 1).
+  {
+    vtkNew<vtkAnalyticPhantomSource> helix;
+    helix->SetDimensions(16, 16, 16);
+    helix->AddManualHelix(1, 200.0, centre, 4.0, 3.0, 1e6);
+    helix->Update();
+    vtkDataArray* labels = helix->GetOutput()->GetPointData()->GetArray("Labels");
+    CHECK(labels && labels->GetNumberOfTuples() == 16 * 16 * 16);
+    int labelled = 0;
+    for (vtkIdType i = 0; labels && i < labels->GetNumberOfTuples(); ++i)
+    {
+      labelled += labels->GetTuple1(i) == 1;
+    }
+    CHECK(labelled > 80);
+    const double onCurve[3] = { 12.0, 8.0, 8.0 };
+    CHECK(helix->LabelAt(onCurve) == 1);
+    CHECK(labels && labels->GetTuple1(helix->GetOutput()->FindPoint(12.0, 8.0, 8.0)) == 1);
+    // Too long to walk within the grid: refused.
+    helix->RemoveAllShapes();
+    helix->AddManualHelix(1, 200.0, centre, 2e4, 3.0, 8.0);
+    ExpectFailure(helix, "the manual helix's centre curve runs");
+  }
+
   // Ground-truth queries on a bad scene report an error and return NaN.
   source->AddSphere(1, 1.0, 0.0, 0.0, 0.0, 0.0);
   vtkNew<vtkTest::ErrorObserver> errors;
