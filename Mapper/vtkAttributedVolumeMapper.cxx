@@ -501,6 +501,22 @@ std::string FrameBuilder::Arrays(
   {
     gray = image->GetPointData()->GetArray(m->GetGrayArrayName());
   }
+  else if (m->GetScalarMode() != VTK_SCALAR_MODE_DEFAULT)
+  {
+    // vtkVolumeMapper's own selection (SetScalarModeTo..., SelectScalarArray), as VTK's
+    // volume mappers honour it.
+    int cellFlag = 0;
+    gray = vtkAbstractMapper::GetScalars(
+      image, m->GetScalarMode(), m->GetArrayAccessMode(), m->GetArrayId(), m->GetArrayName(), cellFlag);
+    if (gray && cellFlag)
+    {
+      return "the scalar mode selects cell data: the gray values must be point data";
+    }
+    if (!gray)
+    {
+      return "the input has no gray-value array selected by the scalar mode";
+    }
+  }
   else if (vtkInformation* info = m->GetInputArrayInformation(0))
   {
     // SetInputArrayToProcess(0, ...): by name or by attribute type, point data only.

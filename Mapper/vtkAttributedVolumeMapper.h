@@ -77,7 +77,10 @@ public:
   void SetLabelMapData(vtkImageData* labels);
   vtkSetStringMacro(LabelArrayName);
   vtkGetStringMacro(LabelArrayName);
-  /// Gray values: the point array of this name, or (nullptr, the default) the active scalars.
+  /// Gray values: the point array of this name; else (nullptr, the default) the array that
+  /// vtkVolumeMapper's scalar mode selects (SetScalarModeToUsePointFieldData and
+  /// SelectScalarArray; cell data is refused), else input array 0 (SetInputArrayToProcess),
+  /// by default the active point scalars.
   vtkSetStringMacro(GrayArrayName);
   vtkGetStringMacro(GrayArrayName);
   ///@}

@@ -139,6 +139,37 @@ check(colors(renderer_with(headlight)) == colors(renderer_with()), "the headligh
 scene_light.SetTransformMatrix(cam.GetCameraLightTransformMatrix())
 check(colors(renderer_with(camera_light)) == colors(renderer_with(scene_light)), "so does the camera light")
 
+# vtkVolumeMapper's scalar selection is honoured (it was ignored: the active scalars drawn).
+from vtkmodules.vtkCommonCore import vtkUnsignedCharArray
+selected = vtkImageData()
+selected.ShallowCopy(src.GetOutput())
+zero = vtkUnsignedCharArray()
+zero.SetName("Zero")
+zero.SetNumberOfTuples(selected.GetNumberOfPoints())
+zero.Fill(0)
+selected.GetPointData().AddArray(zero)
+picky = vtkAttributedVolumeMapper()
+picky.SetInputData(selected)
+picky.SetObjectTable(table)
+picky_volume = vtkVolume()
+picky_volume.SetMapper(picky)
+picky_errors = []
+picky.AddObserver(vtkCommand.ErrorEvent, lambda o, e: picky_errors.append(e))
+out = vtkImageData()
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLastNumberOfHits() > 50,
+      "the active scalars: the sphere")
+active_hits = picky.GetLastNumberOfHits()
+picky.SetScalarModeToUsePointFieldData()
+picky.SelectScalarArray("Zero")
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLastNumberOfHits() == 0,
+      "the selected all-zero array: nothing (%d hits)" % picky.GetLastNumberOfHits())
+picky.SelectScalarArray(selected.GetPointData().GetScalars().GetName())
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLastNumberOfHits() == active_hits,
+      "the active scalars selected by name: the sphere again")
+picky.SetScalarModeToUseCellData()
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 1,
+      "cell data refused with an error")
+
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)
