@@ -18,89 +18,142 @@ void VoxelSpan(int c, int dim, int& lo, int& hi)
   hi = std::min(c * MacroCells::Size + MacroCells::Size + 1, dim - 1);
 }
 
+// What a cell records of its voxels, accumulated voxel by voxel (Add) or from partial results
+// over disjoint voxels (Merge); a default-constructed one has seen nothing.
+template <class L>
+struct LabelSummary
+{
+  std::uint64_t Bits = 0;
+  std::int64_t Lo = std::numeric_limits<std::int64_t>::max(), Hi = std::numeric_limits<std::int64_t>::min();
+  std::int64_t Last = std::numeric_limits<std::int64_t>::min(); // runs of equal labels are the rule
+
+  void Add(L value)
+  {
+    const std::int64_t l = value;
+    if (l != this->Last)
+    {
+      this->Bits |= std::uint64_t(1) << LabelBit(l);
+      this->Lo = std::min(this->Lo, l);
+      this->Hi = std::max(this->Hi, l);
+      this->Last = l;
+    }
+  }
+  void Merge(const LabelSummary& o)
+  {
+    this->Bits |= o.Bits;
+    this->Lo = std::min(this->Lo, o.Lo);
+    this->Hi = std::max(this->Hi, o.Hi);
+  }
+};
+
+template <class T>
+struct RangeSummary
+{
+  float Lo = std::numeric_limits<float>::infinity(), Hi = -std::numeric_limits<float>::infinity();
+
+  void Add(T value)
+  {
+    const float g = float(value);
+    // NaN fails both comparisons and is ignored; +-Inf widen the range (an interpolation
+    // touching them is not finite, and classifies as nothing).
+    this->Lo = g < this->Lo ? g : this->Lo;
+    this->Hi = g > this->Hi ? g : this->Hi;
+  }
+  void Merge(const RangeSummary& o)
+  {
+    this->Lo = o.Lo < this->Lo ? o.Lo : this->Lo;
+    this->Hi = o.Hi > this->Hi ? o.Hi : this->Hi;
+  }
+};
+
+/// Summarizes, for every cell, the voxels any of its samples can touch (VoxelSpan along each
+/// axis). The spans of neighbouring cells overlap (Size + 3 voxels each), so the reduction is
+/// separable: along x per voxel row, then along y per slice, then each slice is merged into the
+/// cells whose z span holds it. Every voxel is read once per cell span along x only (about
+/// (Size + 3) / Size times) instead of (Size + 3)^3 / Size^3 times.
+template <class Summary, class T>
+void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], const int cdims[3], std::vector<Summary>& cells)
+{
+  const std::size_t cx = std::size_t(cdims[0]), cy = std::size_t(cdims[1]);
+  cells.assign(cx * cy * std::size_t(cdims[2]), Summary());
+  std::vector<Summary> rows(std::size_t(dims[1]) * cx), slice(cy * cx);
+  for (int z = 0; z < dims[2]; ++z)
+  {
+    for (int y = 0; y < dims[1]; ++y)
+    {
+      const T* row = data + z * inc[2] + y * inc[1];
+      for (int c = 0; c < cdims[0]; ++c)
+      {
+        int x0, x1;
+        VoxelSpan(c, dims[0], x0, x1);
+        Summary s;
+        for (int x = x0; x <= x1; ++x)
+        {
+          s.Add(row[x * inc[0]]);
+        }
+        rows[std::size_t(y) * cx + std::size_t(c)] = s;
+      }
+    }
+    for (int c = 0; c < cdims[1]; ++c)
+    {
+      int y0, y1;
+      VoxelSpan(c, dims[1], y0, y1);
+      for (std::size_t i = 0; i < cx; ++i)
+      {
+        Summary s;
+        for (int y = y0; y <= y1; ++y)
+        {
+          s.Merge(rows[std::size_t(y) * cx + i]);
+        }
+        slice[std::size_t(c) * cx + i] = s;
+      }
+    }
+    // The cells whose span [c Size - 1, c Size + Size + 1] holds slice z (from one at or below
+    // the first of them).
+    const int first = std::max(z - MacroCells::Size - 1, 0) / MacroCells::Size;
+    for (int c = first; c < cdims[2]; ++c)
+    {
+      int z0, z1;
+      VoxelSpan(c, dims[2], z0, z1);
+      if (z0 > z)
+      {
+        break;
+      }
+      if (z > z1)
+      {
+        continue;
+      }
+      Summary* out = cells.data() + std::size_t(c) * cy * cx;
+      for (std::size_t i = 0; i < cy * cx; ++i)
+      {
+        out[i].Merge(slice[i]);
+      }
+    }
+  }
+}
+
 template <class L>
 void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_t>& sig,
   std::vector<std::uint32_t>& uniform)
 {
-  const L* data = static_cast<const L*>(v.Data);
-  for (int cz = 0; cz < cdims[2]; ++cz)
+  std::vector<LabelSummary<L>> cells;
+  SummarizeCells(static_cast<const L*>(v.Data), v.Inc, v.Dims, cdims, cells);
+  for (std::size_t c = 0; c < cells.size(); ++c)
   {
-    int z0, z1;
-    VoxelSpan(cz, v.Dims[2], z0, z1);
-    for (int cy = 0; cy < cdims[1]; ++cy)
-    {
-      int y0, y1;
-      VoxelSpan(cy, v.Dims[1], y0, y1);
-      for (int cx = 0; cx < cdims[0]; ++cx)
-      {
-        int x0, x1;
-        VoxelSpan(cx, v.Dims[0], x0, x1);
-        std::uint64_t bits = 0;
-        // Runs of equal labels are the rule: hash only when the label changes.
-        std::int64_t last = std::numeric_limits<std::int64_t>::min();
-        int changes = 0;
-        for (int z = z0; z <= z1; ++z)
-        {
-          for (int y = y0; y <= y1; ++y)
-          {
-            const L* row = data + z * v.Inc[2] + y * v.Inc[1];
-            for (int x = x0; x <= x1; ++x)
-            {
-              const std::int64_t l = row[x * v.Inc[0]];
-              if (l != last)
-              {
-                bits |= std::uint64_t(1) << LabelBit(l);
-                last = l;
-                ++changes;
-              }
-            }
-          }
-        }
-        const std::size_t c = (std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx;
-        sig[c] = bits;
-        uniform[c] = changes == 1 ? std::uint32_t(last - v.Range[0]) : MacroCells::Mixed;
-      }
-    }
+    sig[c] = cells[c].Bits;
+    uniform[c] = cells[c].Lo == cells[c].Hi ? std::uint32_t(cells[c].Lo - v.Range[0]) : MacroCells::Mixed;
   }
 }
 
 template <class T>
 void ScanRange(const VolumeView& v, const int cdims[3], float* mn, float* mx)
 {
-  const T* data = static_cast<const T*>(v.Data);
-  for (int cz = 0; cz < cdims[2]; ++cz)
+  std::vector<RangeSummary<T>> cells;
+  SummarizeCells(static_cast<const T*>(v.Data), v.Inc, v.Dims, cdims, cells);
+  for (std::size_t c = 0; c < cells.size(); ++c)
   {
-    int z0, z1;
-    VoxelSpan(cz, v.Dims[2], z0, z1);
-    for (int cy = 0; cy < cdims[1]; ++cy)
-    {
-      int y0, y1;
-      VoxelSpan(cy, v.Dims[1], y0, y1);
-      for (int cx = 0; cx < cdims[0]; ++cx)
-      {
-        int x0, x1;
-        VoxelSpan(cx, v.Dims[0], x0, x1);
-        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-        for (int z = z0; z <= z1; ++z)
-        {
-          for (int y = y0; y <= y1; ++y)
-          {
-            const T* row = data + z * v.Inc[2] + y * v.Inc[1];
-            for (int x = x0; x <= x1; ++x)
-            {
-              const float g = float(row[x * v.Inc[0]]);
-              // NaN fails both comparisons and is ignored; +-Inf widen the range (an
-              // interpolation touching them is not finite, and classifies as nothing).
-              lo = g < lo ? g : lo;
-              hi = g > hi ? g : hi;
-            }
-          }
-        }
-        const std::size_t c = (std::size_t(cz) * cdims[1] + cy) * cdims[0] + cx;
-        mn[c] = lo;
-        mx[c] = hi;
-      }
-    }
+    mn[c] = cells[c].Lo;
+    mx[c] = cells[c].Hi;
   }
 }
 } // namespace
@@ -232,35 +285,51 @@ void MacroCells::ResetCellBits()
 
 void MacroCells::ComputeLeaps()
 {
-  // The L-infinity distance transform is separable: D = min over active y of
-  // max(|dx|, |dy|, |dz|), so per axis in turn D_a(x) = min over x' on x's line of
-  // max(|x_a - x'_a|, D_{a-1}(x')), starting from 0 (active) and MaxLeap (inactive).
-  const std::size_t stride[3] = { 1, std::size_t(this->Dims[0]), std::size_t(this->Dims[0]) * this->Dims[1] };
-  std::vector<std::uint8_t> line;
-  for (int a = 0; a < 3; ++a)
+  // The Chebyshev (chessboard) distance to the active cells is the length of the shortest path
+  // of steps to any of the 26 neighbours, and two raster passes find it exactly (Rosenfeld and
+  // Pfaltz): forward, each cell takes 1 + the least distance of its 13 neighbours visited
+  // before it; backward, of the other 13. A path to the nearest active cell can be chosen
+  // monotone along each axis, so each of its pieces lies in one pass's direction.
+  int before[13][3]; // the previous slice (9), the previous row (3), the previous cell (1)
+  int k = 0;
+  for (int oz = -1; oz <= 0; ++oz)
   {
-    const int n = this->Dims[a], u = (a + 1) % 3, v = (a + 2) % 3;
-    line.resize(std::size_t(n));
-    for (int j = 0; j < this->Dims[v]; ++j)
+    for (int oy = -1; oy <= 1; ++oy)
     {
-      for (int i = 0; i < this->Dims[u]; ++i)
+      for (int ox = -1; ox <= 1; ++ox)
       {
-        std::uint8_t* first = this->Distance.data() + i * stride[u] + j * stride[v];
-        for (int x = 0; x < n; ++x)
+        if (oz < 0 || oy < 0 || (oy == 0 && ox < 0))
         {
-          line[x] = first[x * stride[a]];
+          before[k][0] = ox, before[k][1] = oy, before[k][2] = oz;
+          ++k;
         }
-        for (int x = 0; x < n; ++x)
+      }
+    }
+  }
+  const int dims[3] = { this->Dims[0], this->Dims[1], this->Dims[2] };
+  std::uint8_t* d = this->Distance.data();
+  for (int step : { 1, -1 })
+  {
+    for (int i = 0; i < dims[2]; ++i)
+    {
+      const int z = step > 0 ? i : dims[2] - 1 - i;
+      for (int j = 0; j < dims[1]; ++j)
+      {
+        const int y = step > 0 ? j : dims[1] - 1 - j;
+        for (int l = 0; l < dims[0]; ++l)
         {
-          int best = line[x];
-          // Candidates at offset r cost at least r: stop once r reaches the best so far.
-          for (int r = 1; r < best; ++r)
+          const int x = step > 0 ? l : dims[0] - 1 - l;
+          std::uint8_t& here = d[(std::size_t(z) * dims[1] + y) * dims[0] + x];
+          int best = here;
+          for (int n = 0; n < 13 && best > 1; ++n)
           {
-            const int lo = x - r >= 0 ? std::max<int>(r, line[x - r]) : MaxLeap;
-            const int hi = x + r < n ? std::max<int>(r, line[x + r]) : MaxLeap;
-            best = std::min(best, std::min(lo, hi));
+            const int q[3] = { x + step * before[n][0], y + step * before[n][1], z + step * before[n][2] };
+            if (q[0] >= 0 && q[0] < dims[0] && q[1] >= 0 && q[1] < dims[1] && q[2] >= 0 && q[2] < dims[2])
+            {
+              best = std::min(best, d[(std::size_t(q[2]) * dims[1] + q[1]) * dims[0] + q[0]] + 1);
+            }
           }
-          first[x * stride[a]] = std::uint8_t(best);
+          here = std::uint8_t(std::min(best, int(MaxLeap)));
         }
       }
     }

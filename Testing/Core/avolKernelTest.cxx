@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <type_traits>
 #include <vector>
 
@@ -606,6 +608,130 @@ TEST(Prepare, RejectsBadFramesWithAMessage)
   const Buffers b = img.Bind(8, 8);
   rc.RenderTile(Tile{ 0, 0, 8, 8 }, b, img.Stats);
   EXPECT_EQ(img.Stats.Rays, 0u);
+}
+
+} // namespace
+
+namespace
+{
+
+TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
+{
+  // Cells of 4^3 interpolation cells over a grid that is no multiple of 4: each cell's
+  // uniform label and Chebyshev distance to the active cells, against a direct scan of the
+  // voxels its samples can touch ([4c - 1, 4c + 5] per axis, clipped) and a direct search of
+  // the nearest active cell. Scattered labels, a uniform block, a hidden object, a manual one.
+  // Labelled voxels 0.04 % (1) and 0.4 % (10) of the grid: long leaps and short ones.
+  for (const unsigned density : { 1u, 10u })
+  {
+    SCOPED_TRACE("density " + std::to_string(density));
+    const int dims[3] = { 61, 22, 45 };
+    const std::size_t n = std::size_t(dims[0]) * dims[1] * dims[2];
+    std::vector<std::uint8_t> labels(n, 0), gray(n);
+    std::mt19937 rng(20261217 + density);
+    for (std::size_t v = 0; v < n; ++v)
+    {
+      gray[v] = std::uint8_t(rng() % 256);
+      const unsigned r = rng() % 20000;
+      labels[v] = r < 4 * density ? 1 : (r < 6 * density ? 3 : (r < 8 * density ? 4 : 0));
+    }
+    for (int z = 20; z < 33; ++z)
+      for (int y = 4; y < 17; ++y)
+        for (int x = 30; x < 50; ++x)
+          labels[(std::size_t(z) * dims[1] + y) * dims[0] + x] = 2;
+    LabelView lv;
+    lv.Data = labels.data();
+    lv.Type = LabelType::UInt8;
+    lv.Range[0] = 0;
+    lv.Range[1] = 4;
+    VolumeView gv;
+    gv.Data = gray.data();
+    gv.Type = ScalarType::UInt8;
+    for (int a = 0; a < 3; ++a)
+    {
+      lv.Dims[a] = gv.Dims[a] = dims[a];
+    }
+    lv.Inc[0] = gv.Inc[0] = 1;
+    lv.Inc[1] = gv.Inc[1] = dims[0];
+    lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
+    std::vector<ObjectDesc> objects(5); // [0]: the placeholder of "no object"
+    for (int o = 1; o <= 4; ++o)
+    {
+      objects[o].Label = o;
+    }
+    objects[1].Lower = 250, objects[1].Upper = 255; // active where a 1 meets a gray value >= 250
+    objects[2].Lower = 0, objects[2].Upper = 255;
+    objects[3].Lower = 0, objects[3].Upper = 255;
+    objects[3].Visible = false; // hidden: never active
+    objects[4].Manual = true;   // manual: active wherever its label is
+    MacroCells cells;
+    cells.Build(lv, &gv, 1);
+    cells.Activate(objects);
+    const int* cd = cells.CellDims();
+    ASSERT_EQ(cd[0], 15);
+    ASSERT_EQ(cd[1], 6);
+    ASSERT_EQ(cd[2], 11);
+    std::vector<int> active;
+    int uniformWrong = 0;
+    for (int cz = 0; cz < cd[2]; ++cz)
+      for (int cy = 0; cy < cd[1]; ++cy)
+        for (int cx = 0; cx < cd[0]; ++cx)
+        {
+          const int c[3] = { cx, cy, cz };
+          int lo[3], hi[3];
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::max(4 * c[a] - 1, 0);
+            hi[a] = std::min(4 * c[a] + 5, dims[a] - 1);
+          }
+          float gmin = 1e9f, gmax = -1e9f;
+          std::set<int> present;
+          for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y)
+              for (int x = lo[0]; x <= hi[0]; ++x)
+              {
+                const std::size_t v = (std::size_t(z) * dims[1] + y) * dims[0] + x;
+                gmin = std::min(gmin, float(gray[v]));
+                gmax = std::max(gmax, float(gray[v]));
+                present.insert(labels[v]);
+              }
+          bool on = false;
+          for (int l : present)
+            for (int o = 1; o <= 4; ++o)
+              // A label's signature bit stands for every object label of that bit.
+              if (LabelBit(l) == LabelBit(o) && objects[o].Visible &&
+                (objects[o].Manual || RangeMeets(gmin, gmax, float(objects[o].Lower), float(objects[o].Upper))))
+                on = true;
+          const std::size_t i = cells.Index(c);
+          if (on)
+            active.push_back(int(i));
+          const std::uint32_t uniform = present.size() == 1 ? std::uint32_t(*present.begin()) : MacroCells::Mixed;
+          uniformWrong += cells.UniformLabel(i) != uniform;
+        }
+    EXPECT_EQ(uniformWrong, 0);
+    int leapWrong = 0, uniformCells = 0, farthest = 0;
+    for (int cz = 0; cz < cd[2]; ++cz)
+      for (int cy = 0; cy < cd[1]; ++cy)
+        for (int cx = 0; cx < cd[0]; ++cx)
+        {
+          const int c[3] = { cx, cy, cz };
+          int best = MacroCells::MaxLeap;
+          for (int i : active)
+          {
+            const int q[3] = { i % cd[0], i / cd[0] % cd[1], i / (cd[0] * cd[1]) };
+            best = std::min(best, std::max({ std::abs(q[0] - cx), std::abs(q[1] - cy), std::abs(q[2] - cz) }));
+          }
+          leapWrong += cells.Leap(cells.Index(c)) != best;
+          farthest = std::max(farthest, best);
+          uniformCells += cells.UniformLabel(cells.Index(c)) != MacroCells::Mixed;
+        }
+    EXPECT_EQ(leapWrong, 0);
+    // The scene has both kinds of cells, and leaps of several cells.
+    EXPECT_GT(active.size(), 20u);
+    EXPECT_LT(active.size(), std::size_t(cd[0]) * cd[1] * cd[2] * (density == 1 ? 5 : 9) / 10);
+    EXPECT_GT(uniformCells, 10);
+    EXPECT_GE(farthest, density == 1 ? 3 : 1);
+  }
 }
 
 } // namespace
