@@ -51,7 +51,7 @@ void main()
   {
     discard;
   }
-  // Only opaque pixels (a ray that stopped, alpha >= 0.995: byte 254 or 255) occlude what is
+  // Only (nearly) opaque pixels, alpha byte 254 or 255 (a ray stops at 0.995), occlude what is
   // drawn after them; a later volume sees through translucent ones, as through VTK's volumes.
   if (depthOnly != 0 && color.a * 255.0 < 253.5)
   {

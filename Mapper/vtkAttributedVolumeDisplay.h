@@ -12,13 +12,15 @@
  * - Draw() uploads the RGBA image (straight alpha) and its window depth as two textures and
  *   draws one quad over the viewport, scissored to the box of the image's surface pixels, whose
  *   fragment shader writes the premultiplied colour (depth test GL_LEQUAL, no depth writes),
- *   then draws it again with colour writes masked to write gl_FragDepth of the opaque pixels
- *   (alpha byte >= 254: rays that stopped). So the result intermixes per pixel with opaque
- *   geometry in front of and behind the volume, later geometry (e.g. a second volume) is hidden
- *   by the volume's opaque surfaces, and it sees through translucent ones, as through VTK's own
- *   volumes: a second volume behind is then composited over the first (draw order; sort the
- *   renderer's volumes back to front with its culler for the right order). Pixels with alpha 0
- *   or depth >= 1 are discarded and leave the framebuffer untouched.
+ *   then draws it again with colour writes masked to write gl_FragDepth of the (nearly)
+ *   opaque pixels (alpha byte >= 254, i.e. alpha >= 0.994; a ray stops at 0.995). So the
+ *   result intermixes per pixel with opaque geometry in front of and behind the volume; later
+ *   geometry (e.g. a second volume) is hidden where the volume is opaque, from the depth of
+ *   the pixel's first surface (which may be a translucent one in front of the opaque one), and
+ *   sees through pixels that are translucent, as through VTK's own volumes: a second volume
+ *   behind is then composited over the first (draw order; sort the renderer's volumes back to
+ *   front with its culler for the right order). Pixels with alpha 0 or depth >= 1 are
+ *   discarded and leave the framebuffer untouched.
  *
  * Every piece of GL state changed goes through vtkOpenGLState and is restored before returning;
  * the module makes no GL call of its own (only VTK's), so it needs no direct link to libOpenGL.

@@ -304,8 +304,13 @@ struct vtkAttributedVolumeMapper::Internals
       this->Unwatch();
       vtkNew<vtkCallbackCommand> started;
       started->SetClientData(this);
-      started->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-        ++static_cast<Internals*>(self)->FramesStarted;
+      started->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
+        // A hardware selection's passes (vtkPropPicker, vtkHardwareSelector) render the
+        // renderer without changing the window's image: they do not count.
+        if (!static_cast<vtkRenderer*>(caller)->GetSelector())
+        {
+          ++static_cast<Internals*>(self)->FramesStarted;
+        }
       });
       this->WatchTag = ren->AddObserver(vtkCommand::StartEvent, started);
       this->Watched = ren;
@@ -510,7 +515,8 @@ std::string FrameBuilder::Arrays(
       image, m->GetScalarMode(), m->GetArrayAccessMode(), m->GetArrayId(), m->GetArrayName(), cellFlag);
     if (gray && cellFlag)
     {
-      return "the scalar mode selects cell data: the gray values must be point data";
+      return std::string("the scalar mode selects ") + (cellFlag == 1 ? "cell" : "field") +
+        " data: the gray values must be point data";
     }
     if (!gray)
     {
@@ -1046,6 +1052,9 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     {
       s.SampleDistance = voxel / 2.0;
     }
+    // Very anisotropic voxels: no finer than half the samples a ray may take along the
+    // volume's longest diagonal (Prepare refuses more than MaxSamplesPerRay).
+    s.SampleDistance = std::max(s.SampleDistance, avol::LongestDiagonal(frame) / double(avol::MaxSamplesPerRay / 2));
   }
   else
   {
@@ -1619,6 +1628,11 @@ void vtkAttributedVolumeMapper::SetMaximumImageSampleDistance(double d)
 void vtkAttributedVolumeMapper::SetColorDepth(double d)
 {
   this->SetClamped(this->ColorDepth, d, 0.0, 16.0, "ColorDepth");
+}
+
+void vtkAttributedVolumeMapper::SetAttributeThreshold(double t)
+{
+  this->SetClamped(this->AttributeThreshold, t, 0.05, 0.55, "AttributeThreshold");
 }
 
 void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)

@@ -176,7 +176,9 @@ public:
    * renders a one-voxel 26-connected helix with the B-spline indicator and "a slightly lower
    * threshold to improve connectivity": e.g. 0.2 keeps such a path connected. In [0.05, 0.55].
    */
-  vtkSetClampMacro(AttributeThreshold, double, 0.05, 0.55);
+  virtual void SetAttributeThreshold(double); // clamped to [0.05, 0.55], NaN refused
+  virtual double GetAttributeThresholdMinValue() { return 0.05; }
+  virtual double GetAttributeThresholdMaxValue() { return 0.55; }
   vtkGetMacro(AttributeThreshold, double);
   ///@}
 
@@ -235,11 +237,15 @@ public:
    * NaN is refused with an error (the value stays).
    */
   virtual void SetImageSampleDistance(double);
+  virtual double GetImageSampleDistanceMinValue() { return 1.0; }
+  virtual double GetImageSampleDistanceMaxValue() { return 16.0; }
   vtkGetMacro(ImageSampleDistance, double);
   vtkSetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
   vtkGetMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
   vtkBooleanMacro(AutoAdjustImageSampleDistance, vtkTypeBool);
   virtual void SetMaximumImageSampleDistance(double);
+  virtual double GetMaximumImageSampleDistanceMinValue() { return 1.0; }
+  virtual double GetMaximumImageSampleDistanceMaxValue() { return 16.0; }
   vtkGetMacro(MaximumImageSampleDistance, double);
   vtkGetMacro(LastImageSampleDistance, double);
   ///@}
@@ -309,6 +315,8 @@ public:
   vtkSetStringMacro(ColorArrayName);
   vtkGetStringMacro(ColorArrayName);
   virtual void SetColorDepth(double);
+  virtual double GetColorDepthMinValue() { return 0.0; }
+  virtual double GetColorDepthMaxValue() { return 16.0; }
   vtkGetMacro(ColorDepth, double);
   ///@}
 

@@ -86,6 +86,24 @@ bool Finite(const dmat4& m)
 RayCaster::RayCaster() = default;
 RayCaster::~RayCaster() = default;
 
+double LongestDiagonal(const Frame& frame)
+{
+  const int* dims = frame.Labels.Dims;
+  double longest = 0;
+  for (int c = 0; c < 4; ++c)
+  {
+    dvec3 diagonal(0.0);
+    for (int a = 0; a < 3; ++a)
+    {
+      // The domain of interpolation: an axis of one sample is a slab one voxel thick.
+      const double extent = dims[a] > 1 ? dims[a] - 1.0 : 1.0;
+      diagonal[a] = (a == 0 && (c & 1)) || (a == 1 && (c & 2)) ? -extent : extent;
+    }
+    longest = std::max(longest, glm::length(dmat3(frame.IndexToWorld) * diagonal));
+  }
+  return longest;
+}
+
 std::string RayCaster::Prepare(const Frame& frame)
 {
   this->Kernel = nullptr;
@@ -206,17 +224,7 @@ std::string RayCaster::Prepare(const Frame& frame)
     }
     // No ray inside the volume is longer than its longest diagonal: refuse a sample distance
     // that would cut a ray short at MaxSamplesPerRay (an image silently missing its far part).
-    double longest = 0;
-    for (int c = 0; c < 4; ++c)
-    {
-      dvec3 diagonal(0.0);
-      for (int a = 0; a < 3; ++a)
-      {
-        const double extent = lv.Dims[a] > 1 ? lv.Dims[a] - 1.0 : 1.0;
-        diagonal[a] = (a == 0 && (c & 1)) || (a == 1 && (c & 2)) ? -extent : extent;
-      }
-      longest = std::max(longest, glm::length(dmat3(frame.IndexToWorld) * diagonal));
-    }
+    const double longest = LongestDiagonal(frame);
     if (!(longest / s.SampleDistance < double(MaxSamplesPerRay)))
     {
       err << "the sample distance " << s.SampleDistance << " is too small for the volume: its longest diagonal ("

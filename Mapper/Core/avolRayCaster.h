@@ -24,6 +24,10 @@ namespace avol
 /// sample distance that would need more samples along the volume's longest line.
 constexpr std::int64_t MaxSamplesPerRay = std::int64_t(1) << 24;
 
+/// The longest diagonal of the volume's domain of interpolation, in world units (the frame's
+/// IndexToWorld and label dimensions): no ray inside it is longer.
+double LongestDiagonal(const Frame& frame);
+
 struct Tile
 {
   int X0, Y0, X1, Y1; ///< pixels [X0, X1) x [Y0, Y1)

@@ -21,6 +21,7 @@
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkPropPicker.h"
 #include "vtkVolume.h"
 
 #include <cmath>
@@ -118,6 +119,11 @@ int TestAttributedVolumeMapperPick(int, char*[])
   // the next frame with it picks again (the picks used to name the hidden structure).
   vtkVolume* shown = vol;
   Check(mapper->Pick(ren, 100, 80) == 1, "the outer shell at the centre");
+  // A hardware selection (vtkPropPicker) renders the renderer in passes of its own that do
+  // not draw the volume and change nothing on screen: the volume's image stays pickable.
+  vtkNew<vtkPropPicker> propPicker;
+  propPicker->Pick(100, 80, 0, ren);
+  Check(mapper->Pick(ren, 100, 80) == 1, "after a vtkPropPicker pick: picked still");
   shown->VisibilityOff();
   win->Render();
   Check(mapper->Pick(ren, 100, 80) == -1 && !mapper->GetPickedHit(), "hidden: nothing to pick");

@@ -616,9 +616,11 @@ int TestAttributedVolumeMapperStability(int, char*[])
     r.Mapper->SetImageSampleDistance(std::nan(""));
     r.Mapper->SetMaximumImageSampleDistance(std::nan(""));
     r.Mapper->SetColorDepth(std::nan(""));
-    EXPECT(r.Errors->Errors == before + 3 && r.Mapper->GetImageSampleDistance() == 1 &&
+    r.Mapper->SetAttributeThreshold(std::nan(""));
+    EXPECT(r.Errors->Errors == before + 4 && r.Mapper->GetImageSampleDistance() == 1 &&
         r.Mapper->GetMaximumImageSampleDistance() == 4 && r.Mapper->GetColorDepth() == 1 &&
-        r.Mapper->GetMTime() == mtime,
+        r.Mapper->GetAttributeThreshold() == 0.5 && r.Mapper->GetMTime() == mtime &&
+        r.Mapper->GetImageSampleDistanceMaxValue() == 16 && r.Mapper->GetColorDepthMinValue() == 0,
       "NaN clamped settings refused (%d errors)", r.Errors->Errors - before);
     r.Mapper->SetImageSampleDistance(100);
     r.Mapper->SetColorDepth(-1);

@@ -170,6 +170,39 @@ picky.SetScalarModeToUseCellData()
 check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 1,
       "cell data refused with an error")
 
+# Very anisotropic voxels (1 x 1 x 1e-4) seen from inside: the automatic sample distance stays
+# above what a ray may take along the volume (it fell to voxel / 32 and the frame was refused).
+from vtkmodules.vtkCommonCore import VTK_UNSIGNED_CHAR
+flat = vtkImageData()
+flat.SetDimensions(32, 32, 32)
+flat.SetSpacing(1, 1, 1e-4)
+flat.AllocateScalars(VTK_UNSIGNED_CHAR, 1)
+flat_gray = flat.GetPointData().GetScalars()
+flat_labels = vtkUnsignedCharArray()
+flat_labels.SetName("Labels")
+flat_labels.SetNumberOfTuples(32 ** 3)
+for t in range(32 ** 3):
+    inside = 10 <= t % 32 < 22 and 10 <= t // 32 % 32 < 22
+    flat_gray.SetValue(t, 200 if inside else 0)
+    flat_labels.SetValue(t, 1 if inside else 0)
+flat.GetPointData().AddArray(flat_labels)
+flat_mapper = vtkAttributedVolumeMapper()
+flat_mapper.SetInputData(flat)
+flat_mapper.SetObjectTable(table)
+flat_volume = vtkVolume()
+flat_volume.SetMapper(flat_mapper)
+flat_renderer = vtkRenderer()
+flat_renderer.AddVolume(flat_volume)
+centre = flat.GetCenter()
+flat_camera = flat_renderer.GetActiveCamera()
+flat_camera.SetPosition(centre)
+flat_camera.SetFocalPoint(centre[0], centre[1] + 10, centre[2])
+flat_camera.SetViewUp(0, 0, 1)
+flat_camera.SetClippingRange(0.001, 1000)
+check(flat_mapper.RenderToImage(flat_renderer, flat_volume, 16, 16, out) == 1, "anisotropic voxels from inside render")
+check(flat_mapper.GetLastSampleDistance() >= math.sqrt(2 * 31 ** 2) / 2 ** 23,
+      "the sample distance %g stays above the diagonal / 2^23" % flat_mapper.GetLastSampleDistance())
+
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)
