@@ -672,6 +672,20 @@ void ExpectBitIdentical(const Image& a, const Image& b, const std::string& what)
   EXPECT_EQ(std::memcmp(a.Depth.data(), b.Depth.data(), a.Depth.size() * sizeof(float)), 0) << "Depth differs";
 }
 
+/// Renders f with and without empty-space skipping (both checked), expects them bit for bit
+/// equal, and returns the image without skipping (the reference).
+Image ExpectSkippingChangesNothing(RayCaster& rc, Frame f)
+{
+  f.Settings.EmptySpaceSkipping = true;
+  const Image skipped = PrepareAndCast(rc, f);
+  CheckImage(rc, skipped);
+  f.Settings.EmptySpaceSkipping = false;
+  Image full = PrepareAndCast(rc, f);
+  CheckImage(rc, full);
+  ExpectBitIdentical(skipped, full, "skipping changes nothing");
+  return full;
+}
+
 // =============================================================================================
 // Scenes with exact truth.
 
@@ -1053,16 +1067,12 @@ TEST(Rays, SubnormalDirectionComponentsLeapNoOccluder)
       f.Lights.push_back(light);
       f.Settings.Shadows = true;
       RayCaster rc;
-      const Image skipped = PrepareAndCast(rc, f);
-      CheckImage(rc, skipped);
-      f.Settings.EmptySpaceSkipping = false;
-      const Image full = PrepareAndCast(rc, f);
-      ExpectBitIdentical(skipped, full, "skipping changes nothing");
+      const Image full = ExpectSkippingChangesNothing(rc, f);
       int plane = 0, bright = 0;
-      for (std::size_t p = 0; p < skipped.Label.size(); ++p)
+      for (std::size_t p = 0; p < full.Label.size(); ++p)
       {
-        plane += skipped.Label[p] == 1;
-        bright += skipped.Label[p] == 1 && skipped.Color[4 * p] > 0;
+        plane += full.Label[p] == 1;
+        bright += full.Label[p] == 1 && full.Color[4 * p] > 0;
       }
       EXPECT_GT(plane, 200);
       EXPECT_EQ(bright, 0);

@@ -22,19 +22,10 @@
 #include <string>
 #include <vector>
 
+#include "avolCheck.h"
+
 namespace
 {
-int failures = 0;
-
-#define CHECK(condition)                                                                           \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(condition))                                                                              \
-    {                                                                                              \
-      std::cerr << "Check failed at line " << __LINE__ << ": " #condition << std::endl;            \
-      ++failures;                                                                                  \
-    }                                                                                              \
-  } while (false)
 
 bool Near(double a, double b, double tol)
 {

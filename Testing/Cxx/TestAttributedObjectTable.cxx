@@ -11,19 +11,10 @@
 #include <sstream>
 #include <string>
 
+#include "avolCheck.h"
+
 namespace
 {
-int failures = 0;
-
-#define CHECK(condition)                                                                           \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(condition))                                                                              \
-    {                                                                                              \
-      std::cerr << "Check failed at line " << __LINE__ << ": " #condition << std::endl;            \
-      ++failures;                                                                                  \
-    }                                                                                              \
-  } while (false)
 
 /// Counts the errors of the table (and keeps them off the output window).
 class Errors : public vtkCommand

@@ -18,19 +18,10 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "avolCheck.h"
+
 namespace
 {
-int failures = 0;
-
-#define CHECK(condition)                                                                           \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(condition))                                                                              \
-    {                                                                                              \
-      std::cerr << "Check failed at line " << __LINE__ << ": " #condition << std::endl;            \
-      ++failures;                                                                                  \
-    }                                                                                              \
-  } while (false)
 
 std::string tempDir;
 

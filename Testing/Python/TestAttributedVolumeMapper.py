@@ -148,11 +148,19 @@ zero.SetName("Zero")
 zero.SetNumberOfTuples(selected.GetNumberOfPoints())
 zero.Fill(0)
 selected.GetPointData().AddArray(zero)
-picky = vtkAttributedVolumeMapper()
-picky.SetInputData(selected)
-picky.SetObjectTable(table)
-picky_volume = vtkVolume()
-picky_volume.SetMapper(picky)
+
+
+def mapper_of(image):
+    """A mapper of the test's table for an image, and its volume."""
+    m = vtkAttributedVolumeMapper()
+    m.SetInputData(image)
+    m.SetObjectTable(table)
+    v = vtkVolume()
+    v.SetMapper(m)
+    return m, v
+
+
+picky, picky_volume = mapper_of(selected)
 picky_errors = []
 picky.AddObserver(vtkCommand.ErrorEvent, lambda o, e: picky_errors.append(e))
 out = vtkImageData()
@@ -186,11 +194,7 @@ for t in range(32 ** 3):
     flat_gray.SetValue(t, 200 if inside else 0)
     flat_labels.SetValue(t, 1 if inside else 0)
 flat.GetPointData().AddArray(flat_labels)
-flat_mapper = vtkAttributedVolumeMapper()
-flat_mapper.SetInputData(flat)
-flat_mapper.SetObjectTable(table)
-flat_volume = vtkVolume()
-flat_volume.SetMapper(flat_mapper)
+flat_mapper, flat_volume = mapper_of(flat)
 flat_renderer = vtkRenderer()
 flat_renderer.AddVolume(flat_volume)
 centre = flat.GetCenter()
