@@ -18,6 +18,10 @@
 
 namespace
 {
+// The smallest alpha byte of an opaque pixel: a ray stops at alpha 0.995, which rounds to 254.
+// Only opaque pixels write depth (the shader's depthOnly pass).
+constexpr unsigned char OpaqueAlpha = 254;
+
 // The vertex shader is vtkOpenGLQuadHelper's default: a [-1,1]^2 quad (the whole current
 // viewport) with texCoord in [0,1]^2. At a pixel centre texCoord * texSize is (i + 0.5) * w / W,
 // so a 1:1 image maps to exact texels and a 1:k image to the nearest one. Texels are read with
@@ -29,7 +33,7 @@ uniform sampler2D colorTex;  // RGBA8, straight alpha, nearest, clamp
 uniform sampler2D depthTex;  // R32F window depth, nearest, clamp
 uniform ivec2 texSize;        // image size in pixels
 uniform int linearColor;      // 1: bilinear premultiplied colour, 0: nearest
-uniform int depthOnly;        // 1: the depth pass (opaque pixels only, colour masked)
+uniform int depthOnly;        // 1: opaque pixels only (the depth pass, or the one pass of an opaque image)
 in vec2 texCoord;
 
 // A texel as premultiplied colour; one without a surface (depth 1) is transparent.
@@ -53,7 +57,7 @@ void main()
   }
   // Only (nearly) opaque pixels, alpha byte 254 or 255 (a ray stops at 0.995), occlude what is
   // drawn after them; a later volume sees through translucent ones, as through VTK's volumes.
-  if (depthOnly != 0 && color.a * 255.0 < 253.5)
+  if (depthOnly != 0 && color.a * 255.0 < 253.5) // (OpaqueAlpha)
   {
     discard;
   }
@@ -255,7 +259,10 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   // (Mesa llvmpipe shades a 512^2 quad in about 5.5 ms): the box, in viewport pixels, of the
   // fragments whose nearest pixel lies in the image's bounding box of surface pixels, a pixel
   // wider for rounding. An image without a surface draws nothing.
+  // The same scan tells whether any surface pixel is translucent: without one, a single pass
+  // writes colour and depth together (the two passes below give the same result).
   int box[4];
+  bool translucent = false;
   {
     int lo[2] = { width, height }, hi[2] = { -1, -1 };
     for (int j = 0; j < height; ++j)
@@ -263,8 +270,10 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
       const std::size_t row = static_cast<std::size_t>(j) * static_cast<std::size_t>(width);
       for (int i = 0; i < width; ++i)
       {
-        if (depth[row + i] < 1.f && rgba[4 * (row + i) + 3] > 0)
+        const unsigned char alpha = rgba[4 * (row + i) + 3];
+        if (depth[row + i] < 1.f && alpha > 0)
         {
+          translucent |= alpha < OpaqueAlpha;
           lo[0] = std::min(lo[0], i);
           hi[0] = std::max(hi[0], i);
           lo[1] = std::min(lo[1], j);
@@ -382,11 +391,14 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   const bool resampled = width != vpw || height != vph;
   prog->SetUniformi("linearColor", (this->LinearInterpolation && resampled) ? 1 : 0);
 
-  // Two passes: the colour of every pixel (tested against the window's depth, writing none),
-  // then the depth of the opaque ones.
-  prog->SetUniformi("depthOnly", 0);
-  in.Quad->Render();
-  ostate->vtkglColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  // With translucent pixels, two passes: the colour of every pixel (tested against the
+  // window's depth, writing none), then the depth of the opaque ones. Else one pass writes both.
+  if (translucent)
+  {
+    prog->SetUniformi("depthOnly", 0);
+    in.Quad->Render();
+    ostate->vtkglColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  }
   ostate->vtkglDepthMask(GL_TRUE);
   prog->SetUniformi("depthOnly", 1);
   in.Quad->Render();

@@ -13,7 +13,8 @@
  *   draws one quad over the viewport, scissored to the box of the image's surface pixels, whose
  *   fragment shader writes the premultiplied colour (depth test GL_LEQUAL, no depth writes),
  *   then draws it again with colour writes masked to write gl_FragDepth of the (nearly)
- *   opaque pixels (alpha byte >= 254, i.e. alpha >= 0.994; a ray stops at 0.995). So the
+ *   opaque pixels (alpha byte >= 254, i.e. alpha >= 0.994; a ray stops at 0.995); an image
+ *   without translucent pixels takes one pass that writes both (the same result). So the
  *   result intermixes per pixel with opaque geometry in front of and behind the volume; later
  *   geometry (e.g. a second volume) is hidden where the volume is opaque, from the depth of
  *   the pixel's first surface (which may be a translucent one in front of the opaque one), and
