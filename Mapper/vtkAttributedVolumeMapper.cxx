@@ -846,12 +846,14 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     return "no object table (SetObjectTable)";
   }
+  // A negative spacing mirrors the grid along its axis, as a negative column of the direction
+  // matrix does: both only enter the index-to-world matrix.
   const double* spacing = image->GetSpacing();
   for (int a = 0; a < 3; ++a)
   {
-    if (!(spacing[a] > 0) || !std::isfinite(spacing[a]))
+    if (!(spacing[a] != 0) || !std::isfinite(spacing[a]))
     {
-      return "the image spacing must be positive and finite";
+      return "the image spacing must be non-zero and finite";
     }
   }
   if (!(std::fabs(image->GetDirectionMatrix()->Determinant()) > 1e-12))

@@ -6,7 +6,7 @@
  * surfaces, with the method of Tiede, Schiemann and Hoehne, "High Quality Rendering of Attributed
  * Volume Data" (IEEE Visualization 1998), the VOXEL-MAN ray caster:
  *  - rays are cast in floating point through the volume (any vtkImageData: origin, anisotropic
- *    spacing, direction matrix, and the vtkVolume's matrix);
+ *    or negative spacing, direction matrix, and the vtkVolume's matrix);
  *  - at every sample the gray value is interpolated (trilinear or cubic B-spline) and the sample
  *    is *reclassified*: each distinct label of its 2x2x2 neighbourhood is tested once against
  *    the intensity range of its object in the vtkAttributedObjectTable (manually segmented

@@ -1,9 +1,9 @@
 // Stability of vtkAttributedVolumeMapper on the headless path (RenderToImage), through the VTK
 // layer: every gray scalar type at its full range, NaN and +-Inf gray values, label types at
 // their maximum, labels missing from the table, 65 535 labels in a ushort map, geometry
-// extremes (origin 1e7, spacing 1e-4 and 1e4, CT-like 0.3 x 0.3 x 5, single slice, 2 x 2 x 2),
-// bad input (clear error, no image, input untouched) and bit-identical images for 1, 2 and 8
-// threads.
+// extremes (origin 1e7, spacing 1e-4 and 1e4, CT-like 0.3 x 0.3 x 5, negative spacing, single
+// slice, 2 x 2 x 2), bad input (clear error, no image, input untouched) and bit-identical
+// images for 1, 2 and 8 threads.
 //
 // Every image must pass CheckImage: no NaN/Inf in Color, Position, Normal, Depth; Depth in
 // [0, 1]; a hit has a label of the table and a unit normal facing the viewer; a miss has zero
@@ -256,6 +256,19 @@ double Checksum(vtkDataArray* a)
   return s;
 }
 
+/// The bytes of every array RenderToImage writes, for bit-identity.
+std::string ImageBytes(vtkImageData* image)
+{
+  std::string bytes;
+  for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
+  {
+    vtkDataArray* arr = image->GetPointData()->GetArray(a);
+    bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
+      std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
+  }
+  return bytes;
+}
+
 void CheckSphere(Renderer& r, const Volume& v, const std::string& what, double bound, int minHits = 150)
 {
   const vtkMTimeType mtime = v.Image->GetMTime();
@@ -468,6 +481,38 @@ int TestAttributedVolumeMapperStability(int, char*[])
     std::printf("%-48s %5d hits, max distance from the sphere %.4f voxel\n", "direction + user matrix",
       res.Hits, worst);
   }
+  // Negative spacing mirrors the grid, as a negative direction column does: the two images
+  // of the same points are the same, bit for bit, and their hits lie on the sphere where the
+  // mirrored grid puts it (on the other side of the origin than the spacing's magnitude would).
+  {
+    vtkNew<vtkUnsignedCharArray> gray;
+    vtkNew<vtkUnsignedCharArray> labels;
+    Volume v(24, 20, 22, 6.1, gray, labels, 0, 200);
+    vtkNew<vtkImageData> mirrored;
+    mirrored->ShallowCopy(v.Image);
+    mirrored->SetOrigin(3, -2, 5);
+    mirrored->SetSpacing(1.1, 0.9, 1.0);
+    mirrored->SetDirectionMatrix(-1, 0, 0, 0, 1, 0, 0, 0, -1);
+    v.Image->SetOrigin(3, -2, 5);
+    v.Image->SetSpacing(-1.1, 0.9, -1.0);
+    std::string bytes[2];
+    int k = 0;
+    for (vtkImageData* image : { v.Image.Get(), mirrored.Get() })
+    {
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(image);
+      r.Look(image, false);
+      r.Ren->GetActiveCamera()->Azimuth(31);
+      r.Ren->GetActiveCamera()->Elevation(17);
+      const char* what = k ? "mirrored by the direction matrix" : "negative spacing along x and z";
+      CheckSphere(r, v, what, 0.3, 100);
+      const Result res = RenderAndCheck(r, what);
+      bytes[k++] = res.Rendered ? ImageBytes(res.Image) : std::string();
+    }
+    EXPECT(!bytes[0].empty() && bytes[0] == bytes[1], "negative spacing: the image of the mirrored direction");
+    std::printf("%-48s the same bytes as the mirrored direction matrix\n", "negative spacing");
+  }
   // Degenerate grids: a single slice and 2 x 2 x 2 volumes; one-voxel objects.
   {
     for (const int nz : { 1, 2 })
@@ -551,6 +596,10 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
       { "label map with another extent", [&] { r.Mapper->SetLabelMapData(extentLabels); },
         [&] { r.Mapper->SetLabelMapData(nullptr); }, "grid" },
+      { "zero spacing along y", [&] { v.Image->SetSpacing(1, 0, 1); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "non-zero and finite" },
+      { "infinite spacing along z", [&] { v.Image->SetSpacing(1, 1, std::numeric_limits<double>::infinity()); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "non-zero and finite" },
       { "spacing 1e-25 along x", [&] { v.Image->SetSpacing(1e-25, 1, 1); },
         [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
       { "spacing 1e-12 along x", [&] { v.Image->SetSpacing(1e-12, 1, 1); },
@@ -840,14 +889,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       // The limit holds (a VTK 9.1 TBB LocalScope alone lost it after one frame).
       EXPECT(r.Mapper->GetLastNumberOfThreads() >= 1 && r.Mapper->GetLastNumberOfThreads() <= threads,
         "threads %d: %d threads rendered", threads, r.Mapper->GetLastNumberOfThreads());
-      std::string bytes;
-      for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
-      {
-        vtkDataArray* arr = res.Image->GetPointData()->GetArray(a);
-        bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
-          std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
-      }
-      images.push_back(bytes);
+      images.push_back(ImageBytes(res.Image));
     }
     // The same output image passed again (its arrays are reused, not reallocated), after a
     // frame of another scene wrote other values into them: the same bytes as a fresh image.
@@ -856,14 +898,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a frame into the reused image");
     r.Table->SetOpacity(1, 0.6);
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a second frame into it");
-    std::string bytes;
-    for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
-    {
-      vtkDataArray* arr = reused->GetPointData()->GetArray(a);
-      bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
-        std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
-    }
-    images.push_back(bytes);
+    images.push_back(ImageBytes(reused));
     for (std::size_t i = 1; i < images.size(); ++i)
       EXPECT(images[i] == images[0], "run %zu differs from the single-threaded image", i);
     std::printf("%-48s %zu runs bit-identical (the last into a reused output image)\n", "threads 1, 2, 8, 2, 1",
