@@ -20,7 +20,9 @@ struct RootResult
 };
 
 /// The paper's linear step: s = (t - g_{i-1}) / (g_i - g_{i-1}) = -f0 / (f1 - f0), guarded
-/// against a plateau (f0 == f1 cannot bracket, but callers may pass it: s = 1 then).
+/// against a plateau (f0 == f1 cannot bracket, but callers may pass it: s = 1 then) and
+/// infinite ends (a gray value of +-Inf), where the quotient is inf / inf: the line's root
+/// tends to the finite end (halfway between two infinite ones).
 inline double LinearRoot(double f0, double f1)
 {
   const double den = f1 - f0;
@@ -29,6 +31,10 @@ inline double LinearRoot(double f0, double f1)
     return 1.0;
   }
   const double s = -f0 / den;
+  if (std::isnan(s))
+  {
+    return std::isinf(f0) ? (std::isinf(f1) ? 0.5 : 1.0) : 0.0;
+  }
   return s < 0 ? 0 : (s > 1 ? 1 : s);
 }
 
@@ -58,7 +64,10 @@ RootResult Bisect(const F& f, double tol, int maxSteps, double minWidth)
 
 /// Regula falsi with the Illinois modification: superlinear on smooth profiles, and never
 /// slower than a few bisections on bad ones (the retained end's value is halved each time the
-/// same end is kept twice). f0 = f(0) < 0 and f1 = f(1) >= 0 are the known end values.
+/// same end is kept twice). f0 = f(0) < 0 and f1 = f(1) >= 0 are the known end values. When
+/// the steps run out, the result is the last estimate (one end of the final bracket; with no
+/// step, the linear root): the bracket's midpoint was worse than the linear step it started
+/// from when only a step or two were allowed.
 template <class F>
 RootResult Illinois(const F& f, double f0, double f1, double tol, int maxSteps, double minWidth)
 {
@@ -103,7 +112,6 @@ RootResult Illinois(const F& f, double f0, double f1, double tol, int maxSteps, 
       side = -1;
     }
   }
-  r.S = 0.5 * (a + b);
   return r;
 }
 

@@ -153,6 +153,32 @@ TEST(RootFind, LinearFormulaAndPlateau)
   EXPECT_DOUBLE_EQ(LinearRoot(-1.0, 3.0), 0.25);
   EXPECT_DOUBLE_EQ(LinearRoot(-2.0, -2.0), 1.0); // g_i == g_{i-1}: no division by zero
   EXPECT_DOUBLE_EQ(LinearRoot(std::nan(""), 1.0), 1.0);
+  // An infinite end (a gray value of +-Inf): inf / inf is NaN, the line's root is at the
+  // finite end (a NaN here became a NaN position and depth).
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(LinearRoot(-inf, 2.0), 1.0);
+  EXPECT_DOUBLE_EQ(LinearRoot(-inf, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(LinearRoot(-1.0, inf), 0.0);
+  EXPECT_DOUBLE_EQ(LinearRoot(-inf, inf), 0.5);
+}
+
+TEST(RootFind, IllinoisOutOfStepsIsNoWorseThanTheLinearStep)
+{
+  // Regula falsi's estimates approach a convex profile's root from one side: each is at least
+  // as close as the linear step. The result after the last step is that estimate (it was the
+  // final bracket's midpoint, farther off than the linear step after one or two steps).
+  for (const double r : { 0.3718, 0.81, 0.05 })
+  {
+    auto f = [r](double s) { return std::exp(3.0 * s) - std::exp(3.0 * r); };
+    double previous = std::fabs(LinearRoot(f(0), f(1)) - r);
+    for (int steps = 0; steps <= 6; ++steps)
+    {
+      const RootResult il = Illinois(f, f(0), f(1), 0.0, steps, 1e-15);
+      const double error = std::fabs(il.S - r);
+      EXPECT_LE(error, previous + 1e-15) << "root " << r << ", " << steps << " steps";
+      previous = error;
+    }
+  }
 }
 
 TEST(RootFind, BisectionAndIllinoisConvergeOnSmoothProfiles)

@@ -71,6 +71,7 @@ struct Volume
   int Dims[3];
   double R;
   std::vector<char> NonFinite; // per voxel, filled by MarkNonFinite()
+  int Reach = 1; // how many cells beyond a sample's own a non-finite voxel hides it (B-spline: 2)
 
   Volume(int nx, int ny, int nz, double radius, vtkDataArray* gray, vtkDataArray* labels, double lo,
     double hi, double labelInside = 1)
@@ -110,9 +111,9 @@ struct Volume
     for (vtkIdType p = 0; p < g->GetNumberOfTuples(); ++p)
       this->NonFinite[std::size_t(p)] = !std::isfinite(g->GetComponent(p, 0));
   }
-  /// Whether a non-finite voxel is within one cell of the cell holding index point x (a ray
+  /// Whether a non-finite voxel is within Reach cells of the cell holding index point x (a ray
   /// that enters the object through non-finite cells finds its surface at the first finite
-  /// sample, within one sample distance past them).
+  /// sample, within one sample distance past them; a B-spline's 4x4x4 support widens them).
   bool InNonFiniteCell(const double x[3]) const
   {
     if (this->NonFinite.empty())
@@ -120,9 +121,10 @@ struct Volume
     int b[3];
     for (int a = 0; a < 3; ++a)
       b[a] = std::max(0, std::min(int(std::floor(x[a])), this->Dims[a] - 2));
-    for (int k = std::max(b[2] - 1, 0); k <= std::min(b[2] + 2, this->Dims[2] - 1); ++k)
-      for (int j = std::max(b[1] - 1, 0); j <= std::min(b[1] + 2, this->Dims[1] - 1); ++j)
-        for (int i = std::max(b[0] - 1, 0); i <= std::min(b[0] + 2, this->Dims[0] - 1); ++i)
+    const int r = this->Reach;
+    for (int k = std::max(b[2] - r, 0); k <= std::min(b[2] + 1 + r, this->Dims[2] - 1); ++k)
+      for (int j = std::max(b[1] - r, 0); j <= std::min(b[1] + 1 + r, this->Dims[1] - 1); ++j)
+        for (int i = std::max(b[0] - r, 0); i <= std::min(b[0] + 1 + r, this->Dims[0] - 1); ++i)
           if (this->NonFinite[std::size_t(i + this->Dims[0] * (j + std::size_t(this->Dims[1]) * k))])
             return true;
     return false;
@@ -374,10 +376,31 @@ int TestAttributedVolumeMapperStability(int, char*[])
       r.Table->SetObject(1, "sphere", 100, 1e30, 1, 0.8, 0.6);
       r.Mapper->SetInputDataObject(v.Image);
       r.Look(v.Image);
-      const std::string what = std::string(std::isnan(bad) ? "NaN" : (bad > 0 ? "+Inf" : "-Inf")) +
-        " gray values (" + (type == VTK_FLOAT ? "float" : "double") + ")";
-      // Hits in cells with a non-finite corner are only checked for finiteness.
-      CheckSphere(r, v, what, 0.3, 100);
+      // Every locator and both reconstructions (the linear step once gave NaN positions at an
+      // infinite value: inf / inf).
+      for (int locator = 0; locator < 3; ++locator)
+      {
+        for (bool bspline : { false, true })
+        {
+          if (locator == 0)
+            r.Mapper->SetSurfaceLocatorToBisection();
+          else if (locator == 1)
+            r.Mapper->SetSurfaceLocatorToLinear();
+          else
+            r.Mapper->SetSurfaceLocatorToIllinois();
+          if (bspline)
+            r.Mapper->SetInterpolationToCubicBSpline();
+          else
+            r.Mapper->SetInterpolationToTrilinear();
+          const std::string what = std::string(std::isnan(bad) ? "NaN" : (bad > 0 ? "+Inf" : "-Inf")) +
+            " gray values (" + (type == VTK_FLOAT ? "float" : "double") + ", " +
+            (locator == 0 ? "bisection" : (locator == 1 ? "linear" : "Illinois")) +
+            (bspline ? ", B-spline)" : ")");
+          // Hits in cells with a non-finite corner are only checked for finiteness.
+          v.Reach = bspline ? 2 : 1;
+          CheckSphere(r, v, what, bspline ? 0.45 : 0.3, 100);
+        }
+      }
     }
   }
 
