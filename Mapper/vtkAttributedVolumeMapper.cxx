@@ -1196,13 +1196,17 @@ int vtkAttributedVolumeMapper::RenderToImage(
     return 0;
   }
   // The arrays of a previous frame of the same size are written again (every pixel is), not
-  // allocated anew: fresh memory costs page faults on every frame.
+  // allocated anew: fresh memory costs page faults on every frame. Only arrays nobody else
+  // holds (as vtkImageData::AllocateScalars): a caller that kept the last frame's arrays (a
+  // ShallowCopy of the image, the array itself) keeps that frame.
   vtkPointData* previous = output->GetPointData();
   const vtkIdType pixels = vtkIdType(std::max(width, 0)) * std::max(height, 0);
   auto reuse = [previous, pixels](const char* name, int components, auto* typed) {
     using A = std::remove_pointer_t<decltype(typed)>;
     vtkSmartPointer<A> a = A::SafeDownCast(previous->GetArray(name));
-    if (!a || a->GetNumberOfComponents() != components || a->GetNumberOfTuples() != pixels)
+    // Two references: the output's point data and `a`.
+    if (!a || a->GetReferenceCount() > 2 || a->GetNumberOfComponents() != components ||
+      a->GetNumberOfTuples() != pixels)
     {
       a = vtkSmartPointer<A>::New();
       a->SetName(name);

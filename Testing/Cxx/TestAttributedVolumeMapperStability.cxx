@@ -924,6 +924,24 @@ int TestAttributedVolumeMapperStability(int, char*[])
     images.push_back(ImageBytes(reused));
     for (std::size_t i = 1; i < images.size(); ++i)
       EXPECT(images[i] == images[0], "run %zu differs from the single-threaded image", i);
+    // A caller that keeps a frame (a ShallowCopy, or an array of it) keeps it: the next frame
+    // into the same image writes new arrays, as vtkImageData::AllocateScalars would.
+    {
+      vtkNew<vtkImageData> kept;
+      kept->ShallowCopy(reused);
+      vtkSmartPointer<vtkDataArray> depth = reused->GetPointData()->GetArray("Depth");
+      r.Table->SetOpacity(1, 1.0);
+      EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a frame of another scene");
+      EXPECT(ImageBytes(kept) == images[0], "a shallow copy of the last frame is unchanged by the next");
+      EXPECT(reused->GetPointData()->GetArray("Depth") != depth.Get(), "the next frame's depth is a new array");
+      EXPECT(ImageBytes(reused) != images[0], "the next frame is the other scene");
+      r.Table->SetOpacity(1, 0.6);
+      // Held by nobody else, the arrays are written again, not allocated anew.
+      vtkDataArray* own = reused->GetPointData()->GetArray("Depth");
+      EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 96, 96, reused) == 1, "a frame into the image again");
+      EXPECT(reused->GetPointData()->GetArray("Depth") == own, "arrays nobody else holds are reused");
+      EXPECT(ImageBytes(reused) == images[0], "and the frame is right");
+    }
     std::printf("%-48s %zu runs bit-identical (the last into a reused output image)\n", "threads 1, 2, 8, 2, 1",
       images.size());
   }
