@@ -1,10 +1,13 @@
 #include "vtkAttributedVolumeDisplay.h"
 
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLFramebufferObject.h"
 #include "vtkOpenGLQuadHelper.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLShaderCache.h"
 #include "vtkOpenGLState.h"
+#include "vtkPixelBufferObject.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkShaderProgram.h"
@@ -78,6 +81,14 @@ void main()
   {
     gl_FragData[0] = vec4(color.rgb * color.a, color.a);
   }
+  // A pass that renders into a G-buffer (vtkSSAOPass: view position and normal in draw buffers
+  // 1 and 2) gets what VTK's own mappers write without normals: zero, the volume neither shades
+  // nor occludes in it. Blended as the colour is, an opaque pixel replaces what is there and
+  // a translucent one (alpha 0 here) leaves the geometry behind it. Without such buffers these
+  // writes go nowhere.
+  vec4 none = vec4(0.0, 0.0, 0.0, color.a * 255.0 < 253.5 ? 0.0 : 1.0);
+  gl_FragData[1] = none;
+  gl_FragData[2] = none;
 }
 )GLSL";
 }
@@ -174,6 +185,39 @@ vtkAttributedVolumeDisplay::~vtkAttributedVolumeDisplay()
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+/// The depth of framebuffer `fbo` over the current viewport (w x h pixels) into z: false if the
+/// viewport is another size or the framebuffer is multisampled (its depth cannot be read).
+bool ReadBoundDepth(vtkOpenGLRenderWindow* win, unsigned int fbo, int w, int h, float* z)
+{
+  vtkOpenGLState* ostate = win->GetState();
+  int viewport[4] = { 0, 0, 0, 0 };
+  ostate->vtkglGetIntegerv(GL_VIEWPORT, viewport);
+  int samples = 0;
+  ostate->vtkglGetIntegerv(GL_SAMPLE_BUFFERS, &samples); // (of the draw framebuffer: fbo)
+  if (viewport[2] != w || viewport[3] != h || samples != 0)
+  {
+    return false;
+  }
+  int packAlignment = 4;
+  ostate->vtkglGetIntegerv(GL_PACK_ALIGNMENT, &packAlignment);
+  ostate->PushReadFramebufferBinding();
+  ostate->vtkglBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+  vtkNew<vtkPixelBufferObject> pbo;
+  pbo->SetContext(win);
+  int extent[4] = { viewport[0], viewport[0] + w - 1, viewport[1], viewport[1] + h - 1 };
+  vtkOpenGLFramebufferObject::Download(extent, VTK_FLOAT, 1, GL_FLOAT, GL_DEPTH_COMPONENT, pbo);
+  unsigned int dims[2] = { static_cast<unsigned int>(w), static_cast<unsigned int>(h) };
+  vtkIdType increments[2] = { 0, 0 };
+  const bool ok = pbo->Download2D(VTK_FLOAT, z, dims, 1, increments);
+  ostate->PopReadFramebufferBinding();
+  ostate->vtkglPixelStorei(GL_PACK_ALIGNMENT, packAlignment);
+  return ok;
+}
+}
+
+//------------------------------------------------------------------------------
 bool vtkAttributedVolumeDisplay::ReadDepth(vtkRenderer* ren,
   std::vector<float>& depth,
   int& width,
@@ -196,10 +240,26 @@ bool vtkAttributedVolumeDisplay::ReadDepth(vtkRenderer* ren,
 
   std::vector<float> z(static_cast<size_t>(w) * static_cast<size_t>(h));
   int ok = VTK_ERROR;
+  win->MakeCurrent();
+  unsigned int drawBinding = 0, drawBuffer = 0;
+  win->GetState()->GetCurrentDrawFramebufferState(drawBinding, drawBuffer);
+  vtkOpenGLFramebufferObject* own = win->GetRenderFramebuffer();
+  if (own && drawBinding != 0 && drawBinding != own->GetFBOIndex())
+  {
+    // A render pass draws into a framebuffer of its own (vtkSSAOPass's G-buffer, ...): the
+    // geometry the rays must stop at is in that one's depth (the window's is stale).
+    if (!ReadBoundDepth(win, drawBinding, w, h, z.data()))
+    {
+      vtkErrorMacro("Reading the depth of the render pass's framebuffer failed (a multisampled "
+                    "one cannot be read; the viewport must be the renderer's size).");
+      return false;
+    }
+    ok = VTK_OK;
+  }
+  else
   {
     // GetZbufferData reads the window's render framebuffer (resolving MSAA through a depth
     // blit) but leaves the scissor test disabled and the pack alignment at 1: restore both.
-    win->MakeCurrent();
     vtkOpenGLState* ostate = win->GetState();
     vtkOpenGLState::ScopedglEnableDisable scissorSaver(ostate, GL_SCISSOR_TEST);
     int packAlignment = 4;

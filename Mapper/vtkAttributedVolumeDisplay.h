@@ -33,9 +33,13 @@
  * ReleaseGraphicsResources().
  *
  * Pitfalls worth knowing (VTK 9.1):
- * - ReadDepth() uses vtkOpenGLRenderWindow::GetZbufferData, which always reads the window's
- *   render framebuffer (resolving MSAA by a depth blit), not whatever FBO is bound: right for
- *   the standard vtkOpenGLRenderer path, wrong inside render passes that draw into their own FBO.
+ * - vtkOpenGLRenderWindow::GetZbufferData always reads the window's render framebuffer
+ *   (resolving MSAA by a depth blit), not whatever FBO is bound: right for the standard
+ *   vtkOpenGLRenderer path, stale inside render passes that draw into their own FBO
+ *   (vtkSSAOPass: the volume found no surface at all). ReadDepth() reads the bound draw
+ *   framebuffer's depth itself when it is not the window's (not multisampled), and the shader
+ *   writes zero into a pass's G-buffer outputs (draw buffers 1 and 2), as VTK's mappers do
+ *   without normals.
  * - Translucent polygonal geometry is drawn before volumes and writes no depth, so the volume is
  *   composited over it (as with every VTK volume mapper, unless depth peeling for volumes is on).
  *

@@ -4,7 +4,8 @@
 //  - where the probe is in front of the sphere, the probe's depth stays;
 //  - where the sphere is in front of the plane, the sphere's depth is written;
 //  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path);
-//  - a translucent volume writes no depth: a second volume behind it shows through.
+//  - a translucent volume writes no depth: a second volume behind it shows through;
+//  - inside vtkSSAOPass (a pass with its own framebuffer) the frame finds the same surfaces.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -25,8 +26,10 @@
 #include "vtkPolyDataMapper2D.h"
 #include "vtkProperty.h"
 #include "vtkRegressionTestImage.h"
+#include "vtkRenderStepsPass.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkSSAOPass.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 
@@ -138,6 +141,43 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
     ok &= pass;
   };
   check(mapper->GetLastDepthRead(), "with the probe and the wall the depth is read");
+  auto buffers = [&win](std::vector<float>& z, std::vector<unsigned char>& rgb) {
+    z.resize(300 * 300);
+    win->GetZbufferData(0, 0, 299, 299, z.data());
+    unsigned char* pixels = win->GetPixelData(0, 0, 299, 299, 0);
+    rgb.assign(pixels, pixels + 300 * 300 * 3);
+    delete[] pixels;
+  };
+  // Inside a render pass that draws into a framebuffer of its own (vtkSSAOPass's G-buffer) the
+  // rays stop at that framebuffer's geometry: the window's depth is stale there (the volume
+  // found no surface at all). The frame's hits and the depth it leaves are those of the plain
+  // frame (SSAO only darkens colours).
+  {
+    std::vector<float> plainZ, ssaoZ;
+    std::vector<unsigned char> plainRgb, ssaoRgb;
+    buffers(plainZ, plainRgb);
+    const vtkTypeUInt64 plainHits = mapper->GetLastNumberOfHits();
+    vtkNew<vtkRenderStepsPass> steps;
+    vtkNew<vtkSSAOPass> ssao;
+    ssao->SetDelegatePass(steps);
+    ssao->SetRadius(2.0);
+    ssao->BlurOff();
+    ren->SetPass(ssao);
+    win->Render();
+    const vtkTypeUInt64 ssaoHits = mapper->GetLastNumberOfHits();
+    buffers(ssaoZ, ssaoRgb);
+    ren->SetPass(nullptr);
+    int depthMismatches = 0;
+    for (int p = 0; p < 300 * 300; ++p)
+    {
+      depthMismatches += std::fabs(ssaoZ[p] - plainZ[p]) > 1e-6f;
+    }
+    std::printf("vtkSSAOPass: %llu hits (plain frame %llu), %d depth mismatches\n",
+      static_cast<unsigned long long>(ssaoHits), static_cast<unsigned long long>(plainHits), depthMismatches);
+    check(ssaoHits == plainHits && plainHits > 5000, "with vtkSSAOPass the rays find the plain frame's surfaces");
+    check(depthMismatches < 20, "with vtkSSAOPass the volume's depth is that of the plain frame");
+    win->Render();
+  }
   // The window frame's image (48 bytes a pixel, and the depth read) is part of the extra memory.
   const vtkTypeUInt64 frameBytes = mapper->GetFrameMemorySize();
   check(frameBytes == 300u * 300u * (48u + 2 * 4u) && mapper->GetExtraMemorySize() > frameBytes,
@@ -149,13 +189,6 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
   check(mapper->GetFrameMemorySize() == 300u * 300u * 48u, "and keeps no depth buffers");
   // Its frame is the one a read would give: an empty actor (drawing nothing, but rendered)
   // forces the read; colour and depth must stay the same, bit for bit.
-  auto buffers = [&win](std::vector<float>& z, std::vector<unsigned char>& rgb) {
-    z.resize(300 * 300);
-    win->GetZbufferData(0, 0, 299, 299, z.data());
-    unsigned char* pixels = win->GetPixelData(0, 0, 299, 299, 0);
-    rgb.assign(pixels, pixels + 300 * 300 * 3);
-    delete[] pixels;
-  };
   std::vector<float> solo, forced;
   std::vector<unsigned char> soloRgb, forcedRgb;
   buffers(solo, soloRgb);
