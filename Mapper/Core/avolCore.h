@@ -36,7 +36,8 @@ using index_t = std::ptrdiff_t;
 
 /// An index-space gradient at most this fraction of the gray range (or of the label indicator's
 /// unit step) per voxel is zero: the rounding noise of a flat or symmetric neighbourhood, whose
-/// normal falls back to the viewing direction.
+/// normal falls back to the viewing direction. For gray values the bound is also at most this
+/// fraction of the largest magnitude among the values the gradient comes from (FlatBound).
 constexpr double kFlatGradient = 1e-5;
 } // namespace avol
 

@@ -342,6 +342,23 @@ inline bool VoxelColorInside(const RayCaster& rc, const RayCaster::Object& o, co
   return glm::dot(u, u) <= 1.f;
 }
 
+/// The flat-gradient bound of a gradient computed from the n gray values v: the volume's
+/// (`global`: kFlatGradient times its gray range), or kFlatGradient times the largest magnitude
+/// among the values where that is smaller. A gradient's rounding noise is relative to the values
+/// it comes from; one outlier voxel anywhere in the data (1e30, or FLT_MAX as "no data")
+/// widened the range and made every gradient flat (all surfaces unshaded).
+inline float FlatBound(const float* v, int n, float global)
+{
+  float m = 0;
+  for (int i = 0; i < n; ++i)
+  {
+    const float a = std::fabs(v[i]);
+    m = a > m ? a : m; // (NaN ignored)
+  }
+  const float local = float(kFlatGradient) * m;
+  return local < global ? local : global;
+}
+
 inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const dvec3& viewDir, vec3& n)
 {
   if (!(glm::length(grad) > flat))

@@ -1141,6 +1141,7 @@ private:
     if (volume >= 0)
     {
       vec3 grad;
+      float flat;
       if (cubic || cd)
       {
         float block[64];
@@ -1154,6 +1155,7 @@ private:
         {
           BSpline(block, c.Frac, &grad);
         }
+        flat = FlatBound(block, 64, this->RC.FlatGradient[volume]);
       }
       else
       {
@@ -1161,8 +1163,9 @@ private:
         Gather8(this->Gray[volume], this->GraySteps[volume],
           this->GraySteps[volume].Offset(c.Base), corner);
         grad = TrilinearGradient(corner, c.Frac);
+        flat = FlatBound(corner, 8, this->RC.FlatGradient[volume]);
       }
-      if (WorldNormal(this->RC, grad, this->RC.FlatGradient[volume], ray.WorldDir, n))
+      if (WorldNormal(this->RC, grad, flat, ray.WorldDir, n))
       {
         return true;
       }
@@ -1302,6 +1305,7 @@ private:
     const bool manual = obj.Manual;
     const int volume = obj.Volume;
     vec3 grad(0.f);
+    float values[6] = { 0, 0, 0, 0, 0, 0 }; // the differences' ends, for the flat bound
     if (manual)
     {
       if (axis < 0)
@@ -1322,11 +1326,14 @@ private:
         {
           const G* gray = this->Gray[volume];
           const index_t* inc = f.Gray[volume].Inc;
-          grad[a] = (float(At(gray, inc, hi)) - float(At(gray, inc, lo))) / float(hi[a] - lo[a]);
+          values[2 * a] = float(At(gray, inc, hi));
+          values[2 * a + 1] = float(At(gray, inc, lo));
+          grad[a] = (values[2 * a] - values[2 * a + 1]) / float(hi[a] - lo[a]);
         }
       }
     }
-    return WorldNormal(this->RC, grad, manual ? float(kFlatGradient) : this->RC.FlatGradient[volume], ray.WorldDir, n);
+    return WorldNormal(this->RC, grad,
+      manual ? float(kFlatGradient) : FlatBound(values, 6, this->RC.FlatGradient[volume]), ray.WorldDir, n);
   }
 };
 
@@ -1401,7 +1408,8 @@ private:
         int idx[3][4];
         Gather64(this->Gray[obj.Volume], gv.Dims, gv.Inc, c.Base, block, idx);
         vec3 n;
-        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac), this->RC.FlatGradient[obj.Volume], ray.WorldDir, n))
+        if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac),
+              FlatBound(block, 64, this->RC.FlatGradient[obj.Volume]), ray.WorldDir, n))
         {
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);

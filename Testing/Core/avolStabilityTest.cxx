@@ -877,6 +877,48 @@ TEST(Plateau, ThresholdEqualToAnIsolatedPeakAndTheSymmetricFallbackNormal)
   }
 }
 
+TEST(Outlier, OneFarValueLeavesTheShadingAlone)
+{
+  // A distance-field sphere and one voxel of 1e30 or FLT_MAX (a common "no data" marker) in a
+  // corner, far from it and of no object. The outlier widens the gray range, and the
+  // flat-gradient bound was a fraction of it: every gradient was flat, every surface unshaded
+  // (its normal the viewing direction). Now the normals stay the sphere's, for every gradient.
+  const dvec3 c(15.3, 15.6, 15.2);
+  const double R = 9.0;
+  for (const double outlier : { 0.0, 1e30, double(kFloatMax) })
+  {
+    for (const GradientMethod g : { GradientMethod::Analytic, GradientMethod::CentralDifferences, GradientMethod::BSpline })
+    {
+      SCOPED_TRACE("outlier " + std::to_string(outlier) + ", gradient " + std::to_string(int(g)));
+      Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
+      if (outlier != 0)
+        d.SetGray(d.Index(0, 0, 0), outlier);
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(1, 100, 1e9) };
+      f.Settings.Gradient = g;
+      Parallel(f, c - dvec3(30, 2, -1), c, 12, 12, 32, 32, 0.0, 100.0);
+      RayCaster rc;
+      const Image img = PrepareAndCast(rc, f);
+      CheckImage(rc, img);
+      EXPECT_EQ(img.Stats.ZeroGradients, 0u);
+      int hits = 0;
+      double worst = 0; // degrees between the normal and the sphere's at the hit
+      for (std::size_t p = 0; p < img.Label.size(); ++p)
+      {
+        if (!img.Label[p])
+          continue;
+        ++hits;
+        const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+        const dvec3 n(img.Normal[3 * p], img.Normal[3 * p + 1], img.Normal[3 * p + 2]);
+        const double cosine = glm::dot(glm::normalize(x - c), n);
+        worst = std::max(worst, std::acos(std::min(1.0, cosine)) * 180.0 / 3.14159265358979);
+      }
+      EXPECT_GT(hits, 300);
+      EXPECT_LT(worst, 5.0);
+    }
+  }
+}
+
 TEST(Plateau, ThresholdAlongAWholeFaceAndADegenerateRange)
 {
   // g = 0 (x < 8), 100 (x = 8), 200 (x > 8): the level set 100 is exactly the plane x = 8.
