@@ -185,7 +185,9 @@ public:
   ///@{
   /**
    * Epsilon of the surface location, as a fraction of the classification volume's scalar range
-   * (for label indicators: of 1). Must be > 0. Default 1e-3.
+   * where the table's labels are (the range of the voxels near labels of objects classified on
+   * it, so that values far from every object, e.g. a no-data marker, do not coarsen it; for
+   * label indicators: of 1). Must be > 0. Default 1e-3.
    */
   vtkSetMacro(SurfaceTolerance, double);
   vtkGetMacro(SurfaceTolerance, double);

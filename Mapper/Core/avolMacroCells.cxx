@@ -3,6 +3,7 @@
 #include "avolDispatch.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <limits>
 
@@ -222,6 +223,46 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
   this->ComputeLeaps();
   this->ComputeBoxes();
   this->ResetCellBits();
+}
+
+bool MacroCells::LabelledRange(const std::vector<ObjectDesc>& objects, int v, double range[2]) const
+{
+  std::uint64_t labels = 0;
+  for (std::size_t o = 1; o < objects.size(); ++o)
+  {
+    if (objects[o].Volume == v && !objects[o].Manual && !objects[o].ColorClass)
+    {
+      labels |= std::uint64_t(1) << LabelBit(objects[o].Label);
+    }
+  }
+  const std::size_t n = this->Signature.size();
+  if (!labels || v < 0 || v >= this->NumberOfVolumes)
+  {
+    return false;
+  }
+  std::vector<float> lows, highs;
+  const float* mins = this->Min.data() + std::size_t(v) * n;
+  const float* maxs = this->Max.data() + std::size_t(v) * n;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    if ((this->Signature[c] & labels) && mins[c] <= maxs[c]) // (no finite value: min > max)
+    {
+      lows.push_back(mins[c]);
+      highs.push_back(maxs[c]);
+    }
+  }
+  if (lows.empty())
+  {
+    return false;
+  }
+  // Without the cells of an isolated spike (a voxel lies in at most 8 cells) and 0.1 % more at
+  // either end: trimming only narrows the range, i.e. makes the tolerance finer.
+  const std::size_t m = lows.size(), k = std::min(8 + m / 1000, m / 8);
+  std::nth_element(lows.begin(), lows.begin() + k, lows.end());
+  std::nth_element(highs.begin(), highs.begin() + k, highs.end(), std::greater<float>());
+  range[0] = lows[k];
+  range[1] = highs[k];
+  return range[0] <= range[1];
 }
 
 void MacroCells::ComputeBoxes()

@@ -267,6 +267,17 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->Cells.Activate(withPlaceholder);
     this->ActivatedFor = frame.Objects;
     ++this->TableBuilds;
+    for (int v = 0; v < frame.NumberOfVolumes; ++v)
+    {
+      const double* all = frame.Gray[v].Range;
+      double labelled[2];
+      double width = all[1] - all[0];
+      if (this->Cells.LabelledRange(withPlaceholder, v, labelled) && std::isfinite(labelled[1] - labelled[0]))
+      {
+        width = std::min(width, labelled[1] - labelled[0]);
+      }
+      this->ToleranceWidth[v] = width > 0 && std::isfinite(width) ? width : 1.0;
+    }
   }
 
   // Per-object constants the kernels read (cheap; colours may change every frame).
@@ -298,10 +309,8 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   for (int v = 0; v < frame.NumberOfVolumes; ++v)
   {
-    const double width = frame.Gray[v].Range[1] - frame.Gray[v].Range[0];
-    const double scale = width > 0 && std::isfinite(width) ? width : 1.0;
-    this->Tolerance[v] = float(s.Tolerance * scale);
-    this->FlatGradient[v] = float(kFlatGradient * scale);
+    this->Tolerance[v] = float(s.Tolerance * this->ToleranceWidth[v]);
+    this->FlatGradient[v] = float(kFlatGradient * this->ToleranceWidth[v]);
   }
   const dmat4& n2w = frame.Camera.NdcToWorld;
   const dmat4 n2i = frame.WorldToIndex * n2w;

@@ -85,6 +85,11 @@ public:
   // An index-space gradient shorter than this is zero (rounding noise of a flat or symmetric
   // neighbourhood): 1e-5 of the volume's gray range per voxel; the indicator's is 1e-5.
   float FlatGradient[Frame::MaxVolumes] = {};
+  // The gray range the two above are fractions of (RenderSettings::Tolerance): that of the
+  // macro-cells holding the table's labels (MacroCells::LabelledRange; a value far from every
+  // object, such as a no-data marker, does not coarsen them), else of the whole volume.
+  // Recomputed when the table or the data changes.
+  double ToleranceWidth[Frame::MaxVolumes] = {};
   double DomainLo[3] = {}, DomainHi[3] = {};
   /// The viewing rays as functions of the pixel's NDC point (x, y): the homogeneous world
   /// points x W[0] + y W[1] + W[2] (near plane) and + W[3] (far plane), the same in index space

@@ -877,44 +877,75 @@ TEST(Plateau, ThresholdEqualToAnIsolatedPeakAndTheSymmetricFallbackNormal)
   }
 }
 
-TEST(Outlier, OneFarValueLeavesTheShadingAlone)
+TEST(Outlier, OneFarValueChangesNothing)
 {
-  // A distance-field sphere and one voxel of 1e30 or FLT_MAX (a common "no data" marker) in a
-  // corner, far from it and of no object. The outlier widens the gray range, and the
-  // flat-gradient bound was a fraction of it: every gradient was flat, every surface unshaded
-  // (its normal the viewing direction). Now the normals stay the sphere's, for every gradient.
+  // A distance-field sphere and one voxel of 1e30 or FLT_MAX (a common "no data" marker) far
+  // from its surface: in a corner, of no object, or at the centre, of the sphere's label. The
+  // outlier widened the gray range, and the tolerance of the surface location and the
+  // flat-gradient bound were fractions of it: every gradient was flat (surfaces unshaded), and
+  // bisection stopped at its first midpoint. Now both come from the range where the table's
+  // labels are, without an isolated spike's cells: the image is as accurate as without the
+  // outlier, and the same bit for bit where the outlier's cells hold no label of the table.
   const dvec3 c(15.3, 15.6, 15.2);
   const double R = 9.0;
-  for (const double outlier : { 0.0, 1e30, double(kFloatMax) })
+  for (const GradientMethod g : { GradientMethod::Analytic, GradientMethod::CentralDifferences, GradientMethod::BSpline })
   {
-    for (const GradientMethod g : { GradientMethod::Analytic, GradientMethod::CentralDifferences, GradientMethod::BSpline })
+    for (const SurfaceLocator l : { SurfaceLocator::Bisection, SurfaceLocator::Illinois })
     {
-      SCOPED_TRACE("outlier " + std::to_string(outlier) + ", gradient " + std::to_string(int(g)));
-      Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
-      if (outlier != 0)
-        d.SetGray(d.Index(0, 0, 0), outlier);
-      Frame f = d.MakeFrame();
-      f.Objects = { Threshold(1, 100, 1e9) };
-      f.Settings.Gradient = g;
-      Parallel(f, c - dvec3(30, 2, -1), c, 12, 12, 32, 32, 0.0, 100.0);
-      RayCaster rc;
-      const Image img = PrepareAndCast(rc, f);
-      CheckImage(rc, img);
-      EXPECT_EQ(img.Stats.ZeroGradients, 0u);
-      int hits = 0;
-      double worst = 0; // degrees between the normal and the sphere's at the hit
-      for (std::size_t p = 0; p < img.Label.size(); ++p)
+      Image reference;
+      struct Spike
       {
-        if (!img.Label[p])
-          continue;
-        ++hits;
-        const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
-        const dvec3 n(img.Normal[3 * p], img.Normal[3 * p + 1], img.Normal[3 * p + 2]);
-        const double cosine = glm::dot(glm::normalize(x - c), n);
-        worst = std::max(worst, std::acos(std::min(1.0, cosine)) * 180.0 / 3.14159265358979);
+        double Value;
+        int At[3];
+      };
+      const Spike spikes[] = { { 0.0, { 0, 0, 0 } }, { 1e30, { 0, 0, 0 } }, { double(kFloatMax), { 0, 0, 0 } },
+        { -double(kFloatMax), { 0, 0, 0 } }, { 1e30, { 15, 15, 15 } }, { -double(kFloatMax), { 16, 15, 15 } } };
+      for (const Spike& spike : spikes)
+      {
+        const double outlier = spike.Value;
+        SCOPED_TRACE("outlier " + std::to_string(outlier) + " at " + std::to_string(spike.At[0]) + ", gradient " +
+          std::to_string(int(g)) + ", " + Name(l));
+        Data d = SphereField(32, 32, 32, dmat4(1.0), c, R);
+        if (outlier != 0)
+          d.SetGray(d.Index(spike.At[0], spike.At[1], spike.At[2]), outlier);
+        Frame f = d.MakeFrame();
+        f.Objects = { Threshold(1, 100, 1e9) };
+        f.Settings.Gradient = g;
+        f.Settings.Locator = l;
+        Parallel(f, c - dvec3(30, 2, -1), c, 12, 12, 32, 32, 0.0, 100.0);
+        RayCaster rc;
+        const Image img = PrepareAndCast(rc, f);
+        CheckImage(rc, img);
+        EXPECT_EQ(img.Stats.ZeroGradients, 0u);
+        int hits = 0;
+        double worst = 0, farthest = 0; // degrees from the sphere's normal; voxels from the sphere
+        for (std::size_t p = 0; p < img.Label.size(); ++p)
+        {
+          if (!img.Label[p])
+            continue;
+          ++hits;
+          const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+          const dvec3 n(img.Normal[3 * p], img.Normal[3 * p + 1], img.Normal[3 * p + 2]);
+          const double cosine = glm::dot(glm::normalize(x - c), n);
+          worst = std::max(worst, std::acos(std::min(1.0, cosine)) * 180.0 / 3.14159265358979);
+          farthest = std::max(farthest, std::fabs(glm::length(x - c) - R));
+        }
+        EXPECT_GT(hits, 300);
+        EXPECT_LT(worst, 5.0);
+        EXPECT_LT(farthest, 0.05);
+        if (outlier == 0)
+        {
+          reference = img;
+        }
+        else if (spike.At[0] == 0)
+        {
+          // (Within the sphere's cells the spike's cells are trimmed, and the range's ends
+          // are other cells': the same accuracy, not the same bits.)
+          EXPECT_EQ(img.Position, reference.Position);
+          EXPECT_EQ(img.Normal, reference.Normal);
+          EXPECT_EQ(img.Label, reference.Label);
+        }
       }
-      EXPECT_GT(hits, 300);
-      EXPECT_LT(worst, 5.0);
     }
   }
 }
