@@ -71,7 +71,8 @@ struct ArrayView
   vtkSmartPointer<vtkDataArray> Converted;
   vtkDataArray* Read = nullptr; // what the view points into: Source or Converted
   int Component = 0;
-  double Scale = 1;                // gray values: Read = Source x Scale (a power of two)
+  double Offset = 0;               // gray values: Read = (Source - Offset) x Scale
+  double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
 
   bool Update(vtkDataArray* source)
@@ -84,23 +85,28 @@ struct ArrayView
     this->SourceTime = source->GetMTime();
     this->Converted = nullptr;
     this->Read = source;
+    this->Offset = 0;
     this->Scale = 1;
     this->Ranks.clear();
     return true;
   }
 
-  void ConvertTo(int vtkType, double scale = 1)
+  void ConvertTo(int vtkType, double scale = 1, double offset = 0)
   {
     this->Converted.TakeReference(vtkDataArray::CreateDataArray(vtkType));
     const vtkIdType n = this->Source->GetNumberOfTuples();
     this->Converted->SetNumberOfTuples(n);
     for (vtkIdType i = 0; i < n; ++i)
     {
-      this->Converted->SetTuple1(i, scale * this->Source->GetComponent(i, this->Component));
+      this->Converted->SetTuple1(i, scale * (this->Source->GetComponent(i, this->Component) - offset));
     }
     this->Read = this->Converted;
+    this->Offset = offset;
     this->Scale = scale;
   }
+
+  /// A value (an object's bound) in the units of Read.
+  double ToRead(double value) const { return (value - this->Offset) * this->Scale; }
 
   /// Labels whose values span too much for a dense lookup table (or exceed a 32-bit integer)
   /// become the index of their value among the distinct values of the map. False if there
@@ -147,30 +153,44 @@ struct ArrayView
   }
 };
 
-/// Gray values are processed in float. Data whose finite values exceed 2^100 in magnitude
-/// (beyond, differences of float values may overflow) are scaled by a power of two, exactly,
-/// to a largest magnitude in [2^99, 2^100); data whose largest magnitude is below 2^-60 (where
+/// Gray values are processed in float: (value - offset) x scale. The offset is the middle of
+/// the finite range for types with more digits than a float (double, 32- and 64-bit integers)
+/// whose range lies far from 0 (its middle beyond twice its width): a float keeps 24 bits of
+/// the value, so CT numbers stored with an offset of 1e6, or 32-bit data near 2^31, kept only
+/// their leading digits. Data whose finite values (after the offset) exceed 2^100 in magnitude
+/// (beyond, differences of float values may overflow) are scaled by a power of two, exactly, to
+/// a largest magnitude in [2^99, 2^100); data whose largest magnitude is below 2^-60 (where
 /// float values lose their digits to underflow: 1e-300 becomes 0) to one in [1, 2) (or, for
-/// the smallest doubles, as far as a double scale reaches). The objects' ranges are scaled with
-/// them: the classification does not change.
-double GrayScaleFor(vtkDataArray* gray)
+/// the smallest doubles, as far as a double scale reaches). The objects' ranges are mapped with
+/// them (ArrayView::ToRead): the classification does not change.
+void GrayTransformFor(vtkDataArray* gray, double& offset, double& scale)
 {
+  offset = 0;
+  scale = 1;
   double r[2];
   gray->GetFiniteRange(r, 0);
-  const double m = std::max(std::fabs(r[0]), std::fabs(r[1]));
+  const int type = gray->GetDataType();
+  const bool floatExact = type == VTK_FLOAT || type == VTK_CHAR || type == VTK_SIGNED_CHAR ||
+    type == VTK_UNSIGNED_CHAR || type == VTK_SHORT || type == VTK_UNSIGNED_SHORT;
+  const double middle = 0.5 * r[0] + 0.5 * r[1], width = r[1] - r[0];
+  if (!floatExact && r[0] <= r[1] && std::isfinite(middle) && std::isfinite(width) &&
+    std::fabs(middle) > 2 * width)
+  {
+    offset = middle;
+  }
+  const double m = std::max(std::fabs(r[0] - offset), std::fabs(r[1] - offset));
   if (!std::isfinite(m) || !(m > 0))
   {
-    return 1;
+    return;
   }
   if (m > std::ldexp(1.0, 100))
   {
-    return std::ldexp(1.0, 100 - std::ilogb(m) - 1);
+    scale = std::ldexp(1.0, 100 - std::ilogb(m) - 1);
   }
-  if (m < std::ldexp(1.0, -60))
+  else if (m < std::ldexp(1.0, -60))
   {
-    return std::ldexp(1.0, std::min(-std::ilogb(m), 1000));
+    scale = std::ldexp(1.0, std::min(-std::ilogb(m), 1000));
   }
-  return 1;
 }
 
 /// Whether two images sample the same points: the same dimensions, spacing and direction, and
@@ -626,11 +646,12 @@ std::string FrameBuilder::Arrays(
     {
       changed = true;
       avol::ScalarType t;
-      const double scale = GrayScaleFor(volumes[v]);
+      double offset, scale;
+      GrayTransformFor(volumes[v], offset, scale);
       if (!sameType || !InPlaceGray(volumes[v]->GetDataType(), t) || !volumes[v]->HasStandardMemoryLayout() ||
-        scale != 1)
+        scale != 1 || offset != 0)
       {
-        view.ConvertTo(VTK_FLOAT, scale);
+        view.ConvertTo(VTK_FLOAT, scale, offset);
       }
     }
   }
@@ -939,10 +960,17 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     {
       continue; // a label absent from a compacted map: nothing of it can be drawn
     }
-    // Ranges in the units of the values the core reads (scaled data: see GrayScaleFor).
-    const double scale = e->Volume >= 0 && e->Volume < avol::Frame::MaxVolumes ? grayViews[e->Volume].Scale : 1.0;
-    d.Lower = e->Lower * scale;
-    d.Upper = e->Upper * scale;
+    // Ranges in the units of the values the core reads (see GrayTransformFor).
+    if (e->Volume >= 0 && e->Volume < avol::Frame::MaxVolumes)
+    {
+      d.Lower = grayViews[e->Volume].ToRead(e->Lower);
+      d.Upper = grayViews[e->Volume].ToRead(e->Upper);
+    }
+    else
+    {
+      d.Lower = e->Lower;
+      d.Upper = e->Upper;
+    }
     d.ColorClass = e->ColorClass;
     for (int a = 0; a < 3; ++a)
     {

@@ -1,5 +1,6 @@
 // Stability of vtkAttributedVolumeMapper on the headless path (RenderToImage), through the VTK
-// layer: every gray scalar type at its full range, NaN and +-Inf gray values, label types at
+// layer: every gray scalar type at its full range, values far from 0 with a small contrast in
+// types with more digits than a float, NaN and +-Inf gray values, label types at
 // their maximum, labels missing from the table, 65 535 labels in a ushort map, geometry
 // extremes (origin 1e7, spacing 1e-4 and 1e4, CT-like 0.3 x 0.3 x 5, negative spacing, single
 // slice, 2 x 2 x 2), bad input (clear error, no image, input untouched) and bit-identical
@@ -401,6 +402,37 @@ int TestAttributedVolumeMapperStability(int, char*[])
           CheckSphere(r, v, what, bspline ? 0.45 : 0.3, 100);
         }
       }
+    }
+  }
+
+  // Gray values far from 0 with a small contrast, in types with more digits than a float
+  // keeps (24 bits): a CT stored with an offset of 1e8, doubles near -1e12, 32-bit integers
+  // near 2^31 and 2^32. They were rounded to floats as they are: the contrast was lost (every
+  // sample the same value, all inside or all outside), and the sphere was a block or nothing.
+  {
+    struct Far
+    {
+      const char* Name;
+      int Type;
+      double Lo, Hi;
+    };
+    const Far cases[] = {
+      { "double at 1e8, contrast 2", VTK_DOUBLE, 1e8, 1e8 + 2 },
+      { "double at -1e12, contrast 0.5", VTK_DOUBLE, -1e12, -1e12 + 0.5 },
+      { "int at 2e9, contrast 40", VTK_INT, 2e9, 2e9 + 40 },
+      { "unsigned int at 4e9, contrast 40", VTK_UNSIGNED_INT, 4e9, 4e9 + 40 },
+    };
+    for (const Far& far : cases)
+    {
+      vtkSmartPointer<vtkDataArray> gray;
+      gray.TakeReference(vtkDataArray::CreateDataArray(far.Type));
+      vtkNew<vtkUnsignedCharArray> labels;
+      Volume v(24, 24, 24, 7.3, gray, labels, far.Lo, far.Hi);
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 0.5 * (far.Lo + far.Hi), far.Hi + 1000 * (far.Hi - far.Lo), 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image);
+      CheckSphere(r, v, far.Name, 0.3);
     }
   }
 
