@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <string>
 
 namespace
 {
@@ -81,15 +82,19 @@ void main()
   {
     gl_FragData[0] = vec4(color.rgb * color.a, color.a);
   }
-  // A pass that renders into a G-buffer (vtkSSAOPass: view position and normal in draw buffers
-  // 1 and 2) gets what VTK's own mappers write without normals: zero, the volume neither shades
-  // nor occludes in it. Blended as the colour is, an opaque pixel replaces what is there and
-  // a translucent one (alpha 0 here) leaves the geometry behind it. Without such buffers these
-  // writes go nowhere.
+  //AVOL::GBuffer
+}
+)GLSL";
+
+// The G-buffer variant (Draw's gBuffer: vtkSSAOPass, view position and normal in draw buffers 1
+// and 2) writes what VTK's own mappers write without normals: zero, the volume neither shades
+// nor occludes in it. Blended as the colour is, an opaque pixel replaces what is there and a
+// translucent one (alpha 0 here) leaves the geometry behind it. Only that variant declares the
+// outputs: the draw buffers of other passes (depth peeling's) are not touched.
+const char* const avolGBufferFS = R"GLSL(
   vec4 none = vec4(0.0, 0.0, 0.0, color.a * 255.0 < 253.5 ? 0.0 : 1.0);
   gl_FragData[1] = none;
   gl_FragData[2] = none;
-}
 )GLSL";
 }
 
@@ -105,12 +110,13 @@ public:
   vtkMTimeType ContextTime = 0;
   vtkSmartPointer<vtkTextureObject> Color;
   vtkSmartPointer<vtkTextureObject> Depth;
-  std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+  std::unique_ptr<vtkOpenGLQuadHelper> Quad[2]; // [1]: the G-buffer variant
 
   void Release()
   {
     // Each of these pushes the context of the window it is registered with (if any).
-    this->Quad.reset();
+    this->Quad[0].reset();
+    this->Quad[1].reset();
     if (this->Color)
     {
       this->Color->ReleaseGraphicsResources(this->Window);
@@ -283,7 +289,8 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   const unsigned char* rgba,
   const float* depth,
   int width,
-  int height)
+  int height,
+  bool gBuffer)
 {
   if (!ren || !rgba || !depth || width <= 0 || height <= 0)
   {
@@ -403,18 +410,21 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   }
 
   // Shader quad.
-  if (!in.Quad)
+  std::unique_ptr<vtkOpenGLQuadHelper>& quad = in.Quad[gBuffer ? 1 : 0];
+  if (!quad)
   {
-    in.Quad.reset(new vtkOpenGLQuadHelper(win, nullptr, avolDisplayFS, nullptr));
+    std::string fs = avolDisplayFS;
+    vtkShaderProgram::Substitute(fs, "//AVOL::GBuffer", gBuffer ? avolGBufferFS : "");
+    quad.reset(new vtkOpenGLQuadHelper(win, nullptr, fs.c_str(), nullptr));
   }
   else
   {
-    win->GetShaderCache()->ReadyShaderProgram(in.Quad->Program);
+    win->GetShaderCache()->ReadyShaderProgram(quad->Program);
   }
-  if (!in.Quad->Program || !in.Quad->Program->GetCompiled())
+  if (!quad->Program || !quad->Program->GetCompiled())
   {
     vtkErrorMacro("The display shader failed to compile.");
-    in.Quad.reset();
+    quad.reset();
     return;
   }
 
@@ -443,7 +453,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
 
   in.Color->Activate();
   in.Depth->Activate();
-  vtkShaderProgram* prog = in.Quad->Program;
+  vtkShaderProgram* prog = quad->Program;
   prog->SetUniformi("colorTex", in.Color->GetTextureUnit());
   prog->SetUniformi("depthTex", in.Depth->GetTextureUnit());
   const int texSize[2] = { width, height };
@@ -456,12 +466,12 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   if (translucent)
   {
     prog->SetUniformi("depthOnly", 0);
-    in.Quad->Render();
+    quad->Render();
     ostate->vtkglColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
   }
   ostate->vtkglDepthMask(GL_TRUE);
   prog->SetUniformi("depthOnly", 1);
-  in.Quad->Render();
+  quad->Render();
 
   in.Depth->Deactivate();
   in.Color->Deactivate();

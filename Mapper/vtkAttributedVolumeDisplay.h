@@ -37,9 +37,9 @@
  *   (resolving MSAA by a depth blit), not whatever FBO is bound: right for the standard
  *   vtkOpenGLRenderer path, stale inside render passes that draw into their own FBO
  *   (vtkSSAOPass: the volume found no surface at all). ReadDepth() reads the bound draw
- *   framebuffer's depth itself when it is not the window's (not multisampled), and the shader
- *   writes zero into a pass's G-buffer outputs (draw buffers 1 and 2), as VTK's mappers do
- *   without normals.
+ *   framebuffer's depth itself when it is not the window's (not multisampled), and Draw()'s
+ *   G-buffer variant writes zero into vtkSSAOPass's outputs (draw buffers 1 and 2), as VTK's
+ *   mappers do without normals.
  * - Translucent polygonal geometry is drawn before volumes and writes no depth, so the volume is
  *   composited over it (as with every VTK volume mapper, unless depth peeling for volumes is on).
  *
@@ -85,8 +85,11 @@ public:
    * the renderer's scissor box); an image without one draws nothing. Call
    * it while the renderer is being rendered (from a mapper's Render()): it draws into the
    * framebuffer currently bound for drawing, after making the window's context current.
+   * `gBuffer`: a pass renders into a G-buffer (vtkSSAOPass): zero is written into its draw
+   * buffers 1 and 2 (view position and normal) where the volume is opaque.
    */
-  void Draw(vtkRenderer* ren, const unsigned char* rgba, const float* depth, int width, int height);
+  void Draw(vtkRenderer* ren, const unsigned char* rgba, const float* depth, int width, int height,
+    bool gBuffer = false);
 
   /**
    * Frees the textures and the shader quad (call from the mapper's ReleaseGraphicsResources).

@@ -18,7 +18,9 @@
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
+#include "vtkInformationObjectBaseVectorKey.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderPass.h"
 #include "vtkPlane.h"
 #include "vtkPlaneCollection.h"
 #include "vtkPointData.h"
@@ -26,6 +28,8 @@
 #include "vtkRenderer.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
+#include "vtkSSAOPass.h"
+#include "vtkDualDepthPeelingPass.h"
 #include "vtkSmartPointer.h"
 #include "vtkTimerLog.h"
 #include "vtkUnsignedCharArray.h"
@@ -349,7 +353,55 @@ struct vtkAttributedVolumeMapper::Internals
   {
     return ren && this->DrawnFor == ren && this->Watched == ren && this->DrawnInFrame == this->FramesStarted;
   }
-  ~Internals() { this->Unwatch(); }
+
+  // Dual depth peeling of volumes (vtkRenderer::UseDepthPeelingForVolumes with translucent
+  // geometry) renders the volume once per peel, into its own framebuffers with shaders of its
+  // own, which a CPU image cannot take part in: drawn there, the volume came out striped and
+  // tinted, and its rays were cast six times a frame. Instead the frame is rendered once,
+  // after the peeling, at the renderer's EndEvent: over the translucent geometry, as without
+  // the option (and as VTK's other volumes are without it).
+  vtkWeakPointer<vtkRenderer> DeferredFor;
+  vtkWeakPointer<vtkVolume> DeferredVolume;
+  unsigned long DeferredTag = 0;
+
+  void Defer(vtkAttributedVolumeMapper* owner, vtkRenderer* ren, vtkVolume* vol)
+  {
+    if (this->DeferredTag && this->DeferredFor == ren)
+    {
+      return; // a later peel of the same frame
+    }
+    this->Undefer();
+    this->DeferredFor = ren;
+    this->DeferredVolume = vol;
+    vtkNew<vtkCallbackCommand> ended;
+    ended->SetClientData(owner);
+    ended->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
+      auto* mapper = static_cast<vtkAttributedVolumeMapper*>(self);
+      Internals& in = *mapper->Impl;
+      vtkSmartPointer<vtkVolume> volume = in.DeferredVolume.Get();
+      in.Undefer();
+      if (volume)
+      {
+        mapper->Render(static_cast<vtkRenderer*>(caller), volume);
+      }
+    });
+    this->DeferredTag = ren->AddObserver(vtkCommand::EndEvent, ended);
+  }
+  void Undefer()
+  {
+    if (this->DeferredFor && this->DeferredTag)
+    {
+      this->DeferredFor->RemoveObserver(this->DeferredTag);
+    }
+    this->DeferredFor = nullptr;
+    this->DeferredVolume = nullptr;
+    this->DeferredTag = 0;
+  }
+  ~Internals()
+  {
+    this->Unwatch();
+    this->Undefer();
+  }
 };
 
 vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
@@ -1093,6 +1145,27 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   return std::string();
 }
 
+/// Whether a render pass of class T is drawing the volume (vtkOpenGLRenderPass::PreRender lists
+/// the passes in the prop's keys until their PostRender: how VTK's own mappers learn of them).
+template <class T>
+bool DrawnByPass(vtkVolume* vol)
+{
+  vtkInformation* info = vol ? vol->GetPropertyKeys() : nullptr;
+  vtkInformationObjectBaseVectorKey* key = vtkOpenGLRenderPass::RenderPasses();
+  if (!info || !info->Has(key))
+  {
+    return false;
+  }
+  for (int i = 0; i < key->Length(info); ++i)
+  {
+    if (T::SafeDownCast(key->Get(info, i)))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
 /// Whether the window's depth at the renderer may hold anything but the cleared far plane
 /// when the volume renders: a prop of this renderer rendered before it in this frame (VTK
 /// counts every prop that rendered, in any pass: opaque and translucent geometry, 2D actors
@@ -1348,6 +1421,11 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return;
   }
   Internals& impl = *this->Impl;
+  if (DrawnByPass<vtkDualDepthPeelingPass>(vol))
+  {
+    impl.Defer(this, ren, vol);
+    return;
+  }
   double isd = this->ImageSampleDistance;
   vtkRenderWindow* window = ren->GetRenderWindow();
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
@@ -1442,7 +1520,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastRenderTime = timer->GetElapsedTime();
   if (complete)
   {
-    impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height);
+    impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height, DrawnByPass<vtkSSAOPass>(vol));
     impl.DrawnFor = ren;
     impl.WatchFrames(ren);
     const int viewport[4] = { vx, vy, vw, vh };

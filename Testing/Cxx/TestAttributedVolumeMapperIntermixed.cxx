@@ -5,14 +5,17 @@
 //  - where the sphere is in front of the plane, the sphere's depth is written;
 //  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path);
 //  - a translucent volume writes no depth: a second volume behind it shows through;
-//  - inside vtkSSAOPass (a pass with its own framebuffer) the frame finds the same surfaces.
+//  - inside vtkSSAOPass (a pass with its own framebuffer) the frame finds the same surfaces;
+//  - with depth peeling for volumes the volume is cast once and drawn after the peeling.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
 
 #include "vtkActor.h"
 #include "vtkActor2D.h"
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
+#include "vtkCommand.h"
 #include "vtkCullerCollection.h"
 #include "vtkCylinderSource.h"
 #include "vtkFloatArray.h"
@@ -176,6 +179,54 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
       static_cast<unsigned long long>(ssaoHits), static_cast<unsigned long long>(plainHits), depthMismatches);
     check(ssaoHits == plainHits && plainHits > 5000, "with vtkSSAOPass the rays find the plain frame's surfaces");
     check(depthMismatches < 20, "with vtkSSAOPass the volume's depth is that of the plain frame");
+    win->Render();
+  }
+  // Dual depth peeling of volumes (UseDepthPeelingForVolumes, with translucent geometry)
+  // renders volumes once per peel with shaders of its own: the volume was cast six times a
+  // frame and came out striped. It is rendered once, after the peeling: the image of the same
+  // scene peeled without the option.
+  {
+    vtkNew<vtkPlaneSource> veil;
+    veil->SetOrigin(c[0] - 8, c[1] + 30, c[2] - 8);
+    veil->SetPoint1(c[0] + 25, c[1] + 30, c[2] - 8);
+    veil->SetPoint2(c[0] - 8, c[1] + 30, c[2] + 25);
+    vtkNew<vtkPolyDataMapper> veilMapper;
+    veilMapper->SetInputConnection(veil->GetOutputPort());
+    vtkNew<vtkActor> glassPlane;
+    glassPlane->SetMapper(veilMapper);
+    glassPlane->GetProperty()->SetColor(0.2, 0.9, 0.3);
+    glassPlane->GetProperty()->SetOpacity(0.5);
+    ren->AddActor(glassPlane);
+    ren->UseDepthPeelingOn();
+    ren->SetMaximumNumberOfPeels(4);
+    ren->SetOcclusionRatio(0);
+    int casts = 0;
+    vtkNew<vtkCallbackCommand> counter;
+    counter->SetClientData(&casts);
+    counter->SetCallback([](vtkObject*, unsigned long, void* n, void*) { ++*static_cast<int*>(n); });
+    const unsigned long tag = mapper->AddObserver(vtkCommand::StartEvent, counter);
+    std::vector<float> peeledZ, volumesZ;
+    std::vector<unsigned char> peeledRgb, volumesRgb;
+    win->Render();
+    buffers(peeledZ, peeledRgb);
+    ren->UseDepthPeelingForVolumesOn();
+    casts = 0;
+    win->Render();
+    buffers(volumesZ, volumesRgb);
+    const int castsPerFrame = casts;
+    mapper->RemoveObserver(tag);
+    int differing = 0;
+    for (std::size_t k = 0; k < peeledRgb.size(); ++k)
+    {
+      differing += std::abs(int(peeledRgb[k]) - int(volumesRgb[k])) > 2;
+    }
+    std::printf("depth peeling for volumes: %d ray casts a frame, %d colour values differ from peeling without it\n",
+      castsPerFrame, differing);
+    check(castsPerFrame == 1, "depth peeling for volumes casts the rays once a frame");
+    check(differing == 0 && peeledZ == volumesZ, "and gives the image of peeling without it");
+    ren->UseDepthPeelingForVolumesOff();
+    ren->UseDepthPeelingOff();
+    ren->RemoveActor(glassPlane);
     win->Render();
   }
   // The window frame's image (48 bytes a pixel, and the depth read) is part of the extra memory.
