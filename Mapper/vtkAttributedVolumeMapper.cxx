@@ -14,6 +14,7 @@
 #include "vtkIntArray.h"
 #include "vtkLight.h"
 #include "vtkLightCollection.h"
+#include "vtkLinearTransform.h"
 #include "vtkMath.h"
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
@@ -1073,7 +1074,6 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       double n[3], o[3];
       plane->GetNormal(n);
       plane->GetOrigin(o);
-      // vtkPlane's transform, if any, maps plane coordinates to world.
       avol::ClipPlane cp;
       cp.Normal = avol::dvec3(n[0], n[1], n[2]);
       if (!std::isfinite(glm::length(cp.Normal)) || !std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2]))
@@ -1084,8 +1084,28 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       {
         return "a clipping plane has a zero normal";
       }
-      cp.Normal = glm::normalize(cp.Normal);
       cp.Offset = -glm::dot(cp.Normal, avol::dvec3(o[0], o[1], o[2]));
+      if (vtkAbstractTransform* t = plane->GetTransform())
+      {
+        // vtkImplicitFunction's transform maps world points into the plane's coordinates
+        // before it is evaluated: n . (A x + b - o) = (A^T n) . x + n . (b - o).
+        vtkLinearTransform* linear = vtkLinearTransform::SafeDownCast(t);
+        if (!linear)
+        {
+          return "a clipping plane's transform is not linear";
+        }
+        const avol::dmat4 m = ToGlm(linear->GetMatrix());
+        const avol::dvec3 b(m[3]);
+        cp.Offset += glm::dot(cp.Normal, b);
+        cp.Normal = glm::transpose(avol::dmat3(m)) * cp.Normal;
+        if (!(glm::length(cp.Normal) > 0) || !std::isfinite(glm::length(cp.Normal)) || !std::isfinite(cp.Offset))
+        {
+          return "a clipping plane's transform is singular or not finite";
+        }
+      }
+      const double length = glm::length(cp.Normal);
+      cp.Normal /= length;
+      cp.Offset /= length;
       frame.ClippingPlanes.push_back(cp);
     }
   }

@@ -29,8 +29,9 @@
  * "Position", "Normal", "Label" and "Depth".
  *
  * The renderer's lights (directional, positional, spot, with attenuation) shade the surfaces,
- * optionally with shadows. The mapper's clipping planes and vtkVolumeMapper's cropping regions
- * cut the volume; cut faces show the objects' colours, shaded with the cutting plane's normal.
+ * optionally with shadows. The mapper's clipping planes (with their vtkImplicitFunction
+ * transform, if linear) and vtkVolumeMapper's cropping regions cut the volume; cut faces show
+ * the objects' colours, shaded with the cutting plane's normal.
  *
  * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
  * the number of threads. Progress events are sent during a frame and
@@ -72,7 +73,8 @@ public:
    * else its active scalars).
    */
   void SetLabelMapConnection(vtkAlgorithmOutput* output);
-  /// Whether a VTK data type can hold a label map (any integer type).
+  /// Whether a VTK data type can hold a label map (any integer type; the label values themselves
+  /// must lie in the range of a 32-bit int, which the Label image reports them in).
   static bool IsLabelType(int vtkDataType);
   void SetLabelMapData(vtkImageData* labels);
   vtkSetStringMacro(LabelArrayName);

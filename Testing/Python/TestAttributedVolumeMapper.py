@@ -7,6 +7,8 @@ import sys
 from vtkmodules.vtkRenderingCore import vtkRenderer, vtkVolume
 from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonDataModel import vtkPlane
+from vtkmodules.vtkCommonTransforms import vtkGeneralTransform, vtkTransform
 import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (factory overrides for vtkRenderer)
 
 from attributedvolume import (vtkAnalyticPhantomSource, vtkAttributedObjectTable,
@@ -206,6 +208,35 @@ flat_camera.SetClippingRange(0.001, 1000)
 check(flat_mapper.RenderToImage(flat_renderer, flat_volume, 16, 16, out) == 1, "anisotropic voxels from inside render")
 check(flat_mapper.GetLastSampleDistance() >= math.sqrt(2 * 31 ** 2) / 2 ** 23,
       "the sample distance %g stays above the diagonal / 2^23" % flat_mapper.GetLastSampleDistance())
+
+# A clipping plane's transform (vtkImplicitFunction: world points are mapped into the plane's
+# coordinates) moves the cut; it used to be ignored. The sphere of the first scene, cut at its
+# centre along +x: the hits keep x >= the plane's x in world coordinates.
+def hit_xs(image):
+    labels = image.GetPointData().GetArray("Label")
+    positions = image.GetPointData().GetArray("Position")
+    return [positions.GetTuple3(p)[0] for p in range(labels.GetNumberOfTuples()) if labels.GetValue(p)]
+
+
+cut = vtkPlane()
+cut.SetOrigin(c)
+cut.SetNormal(1, 0, 0)
+mapper.AddClippingPlane(cut)
+check(mapper.RenderToImage(ren, volume, 64, 48, out) == 1, "a clipping plane")
+plain_cut = min(hit_xs(out))
+shift = vtkTransform()
+shift.Translate(-5, 0, 0)  # plane coordinates = world - 5: the plane is at world x = c + 5
+cut.SetTransform(shift)
+check(mapper.RenderToImage(ren, volume, 64, 48, out) == 1, "a clipping plane with a transform")
+moved_cut = min(hit_xs(out))
+check(abs(plain_cut - c[0]) < 1e-6 and abs(moved_cut - (c[0] + 5)) < 1e-6,
+      "the plane's transform moves the cut: %g -> %g (centre %g)" % (plain_cut, moved_cut, c[0]))
+general = vtkGeneralTransform()
+general.Translate(-5, 0, 0)
+cut.SetTransform(general)
+errors.clear()
+check(mapper.RenderToImage(ren, volume, 8, 8, out) == 0 and len(errors) == 1, "a non-linear plane transform is refused")
+mapper.RemoveAllClippingPlanes()
 
 if failures:
     print("%d failure(s)" % len(failures))
