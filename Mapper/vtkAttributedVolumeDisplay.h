@@ -41,7 +41,8 @@
  *   G-buffer variant writes zero into vtkSSAOPass's outputs (draw buffers 1 and 2), as VTK's
  *   mappers do without normals.
  * - Translucent polygonal geometry is drawn before volumes and writes no depth, so the volume is
- *   composited over it (as with every VTK volume mapper, unless depth peeling for volumes is on).
+ *   composited over it (as with every VTK volume mapper, unless depth peeling for volumes is on;
+ *   the mapper then renders after the peeling, at the renderer's EndEvent, with the same result).
  *
  * Private to the AttributedVolume module (not installed, not wrapped).
  */

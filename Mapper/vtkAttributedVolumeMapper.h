@@ -24,7 +24,10 @@
  * char, unsigned short, short and int; other types are converted once per data change.
  *
  * The image is drawn into the render window with a depth per pixel, so opaque geometry and the
- * volume hide each other correctly; rays stop at geometry already in the depth buffer.
+ * volume hide each other correctly; rays stop at geometry already in the depth buffer (that of
+ * a render pass's own framebuffer, e.g. vtkSSAOPass, where one is bound). Translucent geometry
+ * is drawn before volumes, and the volume over it; with vtkRenderer's depth peeling for volumes
+ * too (the volume is not peeled: it is rendered once, after the peeling).
  * RenderToImage() renders without OpenGL into a vtkImageData with the point arrays "Color",
  * "Position", "Normal", "Label" and "Depth".
  *
