@@ -159,8 +159,9 @@ struct ArrayView
 };
 
 /// Gray values are processed in float: (value - offset) x scale. The offset is the middle of
-/// the finite range for types with more digits than a float (double, 32- and 64-bit integers)
-/// whose range lies far from 0 (its middle beyond twice its width): a float keeps 24 bits of
+/// the finite range for types with more digits than a float (double, and 32- and 64-bit
+/// integers beyond 2^24) whose range lies far from 0 (its middle beyond twice its width): a
+/// float keeps 24 bits of
 /// the value, so CT numbers stored with an offset of 1e6, or 32-bit data near 2^31, kept only
 /// their leading digits. Data whose finite values (after the offset) exceed 2^100 in magnitude
 /// (beyond, differences of float values may overflow) are scaled by a power of two, exactly, to
@@ -177,8 +178,11 @@ void GrayTransformFor(vtkDataArray* gray, double& offset, double& scale)
   const int type = gray->GetDataType();
   const bool floatExact = type == VTK_FLOAT || type == VTK_CHAR || type == VTK_SIGNED_CHAR ||
     type == VTK_UNSIGNED_CHAR || type == VTK_SHORT || type == VTK_UNSIGNED_SHORT;
+  // Integers up to 2^24 are exact in a float: those need no offset (it would change the
+  // rounding of interpolated values, and the image, for nothing).
+  const bool exactIntegers = type != VTK_DOUBLE && std::max(std::fabs(r[0]), std::fabs(r[1])) <= 16777216.0;
   const double middle = 0.5 * r[0] + 0.5 * r[1], width = r[1] - r[0];
-  if (!floatExact && r[0] <= r[1] && std::isfinite(middle) && std::isfinite(width) &&
+  if (!floatExact && !exactIntegers && r[0] <= r[1] && std::isfinite(middle) && std::isfinite(width) &&
     std::fabs(middle) > 2 * width)
   {
     offset = middle;
@@ -360,43 +364,68 @@ struct vtkAttributedVolumeMapper::Internals
   // own, which a CPU image cannot take part in: drawn there, the volume came out striped and
   // tinted, and its rays were cast six times a frame. Instead the frame is rendered once,
   // after the peeling, at the renderer's EndEvent: over the translucent geometry, as without
-  // the option (and as VTK's other volumes are without it).
-  vtkWeakPointer<vtkRenderer> DeferredFor;
-  vtkWeakPointer<vtkVolume> DeferredVolume;
-  unsigned long DeferredTag = 0;
+  // the option (and as VTK's other volumes are without it). Every volume of the mapper the
+  // renderer peeled (one mapper may serve several), each once.
+  struct Deferral
+  {
+    vtkWeakPointer<vtkRenderer> Renderer;
+    unsigned long Tag = 0;
+    std::vector<vtkWeakPointer<vtkVolume>> Volumes;
+  };
+  std::vector<Deferral> Deferred;
 
   void Defer(vtkAttributedVolumeMapper* owner, vtkRenderer* ren, vtkVolume* vol)
   {
-    if (this->DeferredTag && this->DeferredFor == ren)
+    auto d = std::find_if(this->Deferred.begin(), this->Deferred.end(), [ren](const Deferral& x) { return x.Renderer == ren; });
+    if (d == this->Deferred.end())
     {
-      return; // a later peel of the same frame
+      vtkNew<vtkCallbackCommand> ended;
+      ended->SetClientData(owner);
+      ended->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
+        auto* mapper = static_cast<vtkAttributedVolumeMapper*>(self);
+        Internals& in = *mapper->Impl;
+        auto* r = static_cast<vtkRenderer*>(caller);
+        auto it = std::find_if(in.Deferred.begin(), in.Deferred.end(), [r](const Deferral& x) { return x.Renderer == r; });
+        if (it == in.Deferred.end())
+        {
+          return;
+        }
+        r->RemoveObserver(it->Tag);
+        std::vector<vtkSmartPointer<vtkVolume>> volumes;
+        for (vtkVolume* v : it->Volumes)
+        {
+          if (v)
+          {
+            volumes.emplace_back(v);
+          }
+        }
+        in.Deferred.erase(it);
+        for (vtkVolume* v : volumes)
+        {
+          mapper->Render(r, v);
+        }
+      });
+      Deferral fresh;
+      fresh.Renderer = ren;
+      fresh.Tag = ren->AddObserver(vtkCommand::EndEvent, ended);
+      this->Deferred.push_back(fresh);
+      d = this->Deferred.end() - 1;
     }
-    this->Undefer();
-    this->DeferredFor = ren;
-    this->DeferredVolume = vol;
-    vtkNew<vtkCallbackCommand> ended;
-    ended->SetClientData(owner);
-    ended->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
-      auto* mapper = static_cast<vtkAttributedVolumeMapper*>(self);
-      Internals& in = *mapper->Impl;
-      vtkSmartPointer<vtkVolume> volume = in.DeferredVolume.Get();
-      in.Undefer();
-      if (volume)
-      {
-        mapper->Render(static_cast<vtkRenderer*>(caller), volume);
-      }
-    });
-    this->DeferredTag = ren->AddObserver(vtkCommand::EndEvent, ended);
+    if (std::find(d->Volumes.begin(), d->Volumes.end(), vol) == d->Volumes.end())
+    {
+      d->Volumes.emplace_back(vol); // (a later peel of the same frame adds nothing)
+    }
   }
   void Undefer()
   {
-    if (this->DeferredFor && this->DeferredTag)
+    for (Deferral& d : this->Deferred)
     {
-      this->DeferredFor->RemoveObserver(this->DeferredTag);
+      if (d.Renderer)
+      {
+        d.Renderer->RemoveObserver(d.Tag);
+      }
     }
-    this->DeferredFor = nullptr;
-    this->DeferredVolume = nullptr;
-    this->DeferredTag = 0;
+    this->Deferred.clear();
   }
   ~Internals()
   {

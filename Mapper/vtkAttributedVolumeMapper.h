@@ -190,9 +190,10 @@ public:
   ///@{
   /**
    * Epsilon of the surface location, as a fraction of the classification volume's scalar range
-   * where the table's labels are (the range of the voxels near labels of objects classified on
-   * it, so that values far from every object, e.g. a no-data marker, do not coarsen it; for
-   * label indicators: of 1). Must be > 0. Default 1e-3.
+   * where the object's label is (the range of the 4^3-voxel blocks holding it, without an
+   * isolated spike's few blocks, so that values far from the object, e.g. a no-data marker, do
+   * not coarsen it and other objects do not change it; for label indicators: of 1). Must be
+   * > 0. Default 1e-3.
    */
   vtkSetMacro(SurfaceTolerance, double);
   vtkGetMacro(SurfaceTolerance, double);

@@ -52,7 +52,7 @@ struct VolumeView
   index_t Inc[3] = { 0, 0, 0 };
   ScalarType Type = ScalarType::Float32;
   /// Scalar range of the data (finite values only); the tolerance of surface location is
-  /// relative to its width, or to that of the part where the table's labels are if narrower.
+  /// relative to its width, or to that of the part where the object's label is if narrower.
   double Range[2] = { 0, 1 };
 };
 
@@ -170,7 +170,7 @@ struct RenderSettings
   /// fig. 16 lowers it with the B-spline indicator "to improve connectivity"). In [0.05, 0.55].
   double AttributeThreshold = 0.5;
   /// Stop when |g - t| < Tolerance * (width of the classification volume's range where the
-  /// table's labels are: RayCaster::ToleranceWidth).
+  /// object's label is: RayCaster::ToleranceWidths).
   double Tolerance = 1e-3;
   int MaxRefinementSteps = 30;
   /// World distance between samples along a ray.

@@ -906,6 +906,7 @@ private:
     }
     int volume = -1;
     float threshold = 0, sign = 1; // f = sign * (g - threshold), >= 0 on o's side
+    float tolerance = 0;           // of the object whose threshold it is
     if (!(this->Ft.HasManual && obj.Manual))
     {
       const int v = this->VolumeOf(obj);
@@ -915,6 +916,7 @@ private:
         volume = v;
         threshold = g0 < obj.Lower ? obj.Lower : obj.Upper;
         sign = g0 < obj.Lower ? 1.f : -1.f;
+        tolerance = obj.Tolerance;
       }
     }
     const std::uint16_t po = prev.Class;
@@ -928,6 +930,7 @@ private:
         volume = v;
         threshold = g1 < pobj.Lower ? pobj.Lower : pobj.Upper;
         sign = g1 < pobj.Lower ? -1.f : 1.f;
+        tolerance = pobj.Tolerance;
       }
     }
     const dvec3 p0 = prev.P, seg = cur.P - prev.P;
@@ -987,7 +990,7 @@ private:
     }
     else
     {
-      const double scale = volume >= 0 ? this->RC.Tolerance[volume] : set.Tolerance;
+      const double scale = volume >= 0 ? tolerance : set.Tolerance;
       const double segLen = glm::length(seg);
       const double minWidth = segLen > 0 ? 1e-7 / segLen : 1.0;
       RootResult r;

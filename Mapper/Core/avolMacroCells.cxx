@@ -225,44 +225,44 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
   this->ResetCellBits();
 }
 
-bool MacroCells::LabelledRange(const std::vector<ObjectDesc>& objects, int v, double range[2]) const
+void MacroCells::LabelBitRanges(int v, double ranges[64][2], bool valid[64]) const
 {
-  std::uint64_t labels = 0;
-  for (std::size_t o = 1; o < objects.size(); ++o)
-  {
-    if (objects[o].Volume == v && !objects[o].Manual && !objects[o].ColorClass)
-    {
-      labels |= std::uint64_t(1) << LabelBit(objects[o].Label);
-    }
-  }
+  std::fill(valid, valid + 64, false);
   const std::size_t n = this->Signature.size();
-  if (!labels || v < 0 || v >= this->NumberOfVolumes)
+  if (v < 0 || v >= this->NumberOfVolumes)
   {
-    return false;
+    return;
   }
-  std::vector<float> lows, highs;
+  std::vector<float> lows[64], highs[64];
   const float* mins = this->Min.data() + std::size_t(v) * n;
   const float* maxs = this->Max.data() + std::size_t(v) * n;
   for (std::size_t c = 0; c < n; ++c)
   {
-    if ((this->Signature[c] & labels) && mins[c] <= maxs[c]) // (no finite value: min > max)
+    if (!(mins[c] <= maxs[c]))
     {
-      lows.push_back(mins[c]);
-      highs.push_back(maxs[c]);
+      continue; // no finite value in the cell (min > max)
+    }
+    for (std::uint64_t bits = this->Signature[c]; bits; bits &= bits - 1)
+    {
+      const int b = __builtin_ctzll(bits);
+      lows[b].push_back(mins[c]);
+      highs[b].push_back(maxs[c]);
     }
   }
-  if (lows.empty())
+  for (int b = 0; b < 64; ++b)
   {
-    return false;
+    const std::size_t m = lows[b].size();
+    if (!m)
+    {
+      continue;
+    }
+    const std::size_t k = std::min(8 + m / 1000, m / 8);
+    std::nth_element(lows[b].begin(), lows[b].begin() + k, lows[b].end());
+    std::nth_element(highs[b].begin(), highs[b].begin() + k, highs[b].end(), std::greater<float>());
+    ranges[b][0] = lows[b][k];
+    ranges[b][1] = highs[b][k];
+    valid[b] = true; // (k <= m / 8: the k-th lowest minimum is at most the k-th highest maximum)
   }
-  // Without the cells of an isolated spike (a voxel lies in at most 8 cells) and 0.1 % more at
-  // either end: trimming only narrows the range, i.e. makes the tolerance finer.
-  const std::size_t m = lows.size(), k = std::min(8 + m / 1000, m / 8);
-  std::nth_element(lows.begin(), lows.begin() + k, lows.end());
-  std::nth_element(highs.begin(), highs.begin() + k, highs.end(), std::greater<float>());
-  range[0] = lows[k];
-  range[1] = highs[k];
-  return range[0] <= range[1];
 }
 
 void MacroCells::ComputeBoxes()

@@ -267,16 +267,29 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->Cells.Activate(withPlaceholder);
     this->ActivatedFor = frame.Objects;
     ++this->TableBuilds;
+    double ranges[Frame::MaxVolumes][64][2];
+    bool valid[Frame::MaxVolumes][64];
     for (int v = 0; v < frame.NumberOfVolumes; ++v)
     {
-      const double* all = frame.Gray[v].Range;
-      double labelled[2];
-      double width = all[1] - all[0];
-      if (this->Cells.LabelledRange(withPlaceholder, v, labelled) && std::isfinite(labelled[1] - labelled[0]))
+      this->Cells.LabelBitRanges(v, ranges[v], valid[v]);
+    }
+    this->ToleranceWidths.assign(withPlaceholder.size(), 1.0);
+    for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
+    {
+      const int v = withPlaceholder[o].Volume;
+      if (v < 0 || v >= frame.NumberOfVolumes)
       {
-        width = std::min(width, labelled[1] - labelled[0]);
+        continue;
       }
-      this->ToleranceWidth[v] = width > 0 && std::isfinite(width) ? width : 1.0;
+      const double* all = frame.Gray[v].Range;
+      double width = all[1] - all[0];
+      const unsigned b = LabelBit(withPlaceholder[o].Label);
+      const double own = ranges[v][b][1] - ranges[v][b][0];
+      if (valid[v][b] && own > 0 && std::isfinite(own))
+      {
+        width = std::min(width, own);
+      }
+      this->ToleranceWidths[o] = width > 0 && std::isfinite(width) ? width : 1.0;
     }
   }
 
@@ -309,8 +322,13 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   for (int v = 0; v < frame.NumberOfVolumes; ++v)
   {
-    this->Tolerance[v] = float(s.Tolerance * this->ToleranceWidth[v]);
-    this->FlatGradient[v] = float(kFlatGradient * this->ToleranceWidth[v]);
+    const double width = frame.Gray[v].Range[1] - frame.Gray[v].Range[0];
+    this->FlatGradient[v] = float(kFlatGradient * (width > 0 && std::isfinite(width) ? width : 1.0));
+  }
+  for (std::size_t o = 0; o < this->Objects.size(); ++o)
+  {
+    this->Objects[o].Tolerance =
+      float(s.Tolerance * (o < this->ToleranceWidths.size() ? this->ToleranceWidths[o] : 1.0));
   }
   const dmat4& n2w = frame.Camera.NdcToWorld;
   const dmat4 n2i = frame.WorldToIndex * n2w;

@@ -71,6 +71,9 @@ public:
     bool ColorClass;       // classified by an RGB ellipsoid (ObjectDesc::ColorClass)
     glm::mat3 ColorMetric; // its metric and centre
     vec3 ColorCentre;
+    // Surface location stops where |g - threshold| < Tolerance (RenderSettings::Tolerance times
+    // ToleranceWidths[] of the object).
+    float Tolerance;
   };
   struct State;
   using TileKernel = void (*)(const RayCaster&, const Tile&, const Buffers&, Statistics&);
@@ -81,15 +84,15 @@ public:
   MacroCells Cells;
   dmat3 NormalMatrix{ 1.0 };         // index-space gradient -> world normal
   dvec3 FaceNormal[3];               // unit world normal of the index planes x_a = const
-  float Tolerance[Frame::MaxVolumes] = {};
   // An index-space gradient shorter than this is zero (rounding noise of a flat or symmetric
-  // neighbourhood): 1e-5 of the volume's gray range per voxel; the indicator's is 1e-5.
+  // neighbourhood): 1e-5 of the volume's gray range per voxel (and of the values the gradient
+  // comes from: FlatBound); the indicator's is 1e-5.
   float FlatGradient[Frame::MaxVolumes] = {};
-  // The gray range the two above are fractions of (RenderSettings::Tolerance): that of the
-  // macro-cells holding the table's labels (MacroCells::LabelledRange; a value far from every
-  // object, such as a no-data marker, does not coarsen them), else of the whole volume.
-  // Recomputed when the table or the data changes.
-  double ToleranceWidth[Frame::MaxVolumes] = {};
+  // The gray range each object's tolerance is a fraction of: that of the macro-cells holding
+  // its label (MacroCells::LabelBitRanges: a value far from the object, or an isolated spike
+  // such as a no-data marker, does not coarsen it, and other objects do not change it), else
+  // of its whole volume. Per object of Objects; recomputed when the table or the data changes.
+  std::vector<double> ToleranceWidths;
   double DomainLo[3] = {}, DomainHi[3] = {};
   /// The viewing rays as functions of the pixel's NDC point (x, y): the homogeneous world
   /// points x W[0] + y W[1] + W[2] (near plane) and + W[3] (far plane), the same in index space

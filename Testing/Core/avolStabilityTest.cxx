@@ -950,6 +950,86 @@ TEST(Outlier, OneFarValueChangesNothing)
   }
 }
 
+TEST(Tolerance, AnotherObjectChangesNothing)
+{
+  // Each object's tolerance is a fraction of the gray range where its own label is: adding
+  // another object, of another contrast, or making it manual, leaves the first's surfaces
+  // exactly where they were (with one width for the whole table they moved by 0.07 voxel).
+  const dvec3 c1(8.2, 15.6, 15.2), c2(24.4, 15.1, 15.3); // labelled balls 4.7 voxels apart
+  Data d(32, 32, 32);
+  d.Fill([&](const dvec3& w) {
+    return std::max(100.0 + 20.0 * (5.5 - glm::length(w - c1)), 1000.0 + 300.0 * (4.5 - glm::length(w - c2)));
+  }, [&](const dvec3& w) { return glm::length(w - c1) < 6.0 ? 1 : (glm::length(w - c2) < 5.5 ? 2 : 0); });
+  auto render = [&](const std::vector<ObjectDesc>& objects) {
+    Frame f = d.MakeFrame();
+    f.Objects = objects;
+    Parallel(f, c1 - dvec3(30, 2, -1), c1, 8, 8, 32, 32, 0.0, 100.0);
+    RayCaster rc;
+    Image img = PrepareAndCast(rc, f);
+    CheckImage(rc, img);
+    return img;
+  };
+  const Image alone = render({ Threshold(1, 100, 1e9) });
+  ObjectDesc other = Threshold(2, 1000, 1e9);
+  const Image both = render({ Threshold(1, 100, 1e9), other });
+  other.Manual = true;
+  const Image manual = render({ Threshold(1, 100, 1e9), other });
+  // (Rays that miss the first sphere may go on to the second: only the first's pixels compare.)
+  int hits = 0, moved = 0;
+  for (std::size_t p = 0; p < alone.Label.size(); ++p)
+  {
+    if (alone.Label[p] != 1)
+      continue;
+    ++hits;
+    for (const Image* img : { &both, &manual })
+    {
+      bool same = img->Label[p] == 1;
+      for (int a = 0; a < 3; ++a)
+        same = same && img->Position[3 * p + a] == alone.Position[3 * p + a];
+      moved += !same;
+    }
+  }
+  EXPECT_GT(hits, 300);
+  EXPECT_EQ(moved, 0);
+}
+
+TEST(Tolerance, ScalingTheDataByAPowerOfTwoChangesNothing)
+{
+  // Gray values and ranges times 2^-5 or 2^7: every interpolation, threshold and tolerance
+  // scales exactly, so the image is the same. A small blob in a constant labelled background
+  // (the object's cells trimmed as a spike leave a range of width 0) used to fall back to an
+  // absolute tolerance of 1, which is coarse for data below 1: bisection stopped at once.
+  const dvec3 c(15.0, 16.0, 15.0); // a peak at a voxel: its blob lies in at most 8 cells
+  Image reference;
+  for (const double scale : { 1.0, 1.0 / 32, 128.0 })
+  {
+    SCOPED_TRACE("scale " + std::to_string(scale));
+    Data d(32, 32, 32);
+    d.Fill([&](const dvec3& w) { return scale * std::max(0.0, 1.0 - 0.8 * glm::length(w - c)); },
+      [](const dvec3&) { return 1; });
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 0.5 * scale, 2 * scale) };
+    Parallel(f, c - dvec3(30, 2, -1), c, 1.2, 1.2, 32, 32, 0.0, 100.0);
+    RayCaster rc;
+    const Image img = PrepareAndCast(rc, f);
+    CheckImage(rc, img);
+    int hits = 0;
+    for (std::int32_t l : img.Label)
+      hits += l == 1;
+    EXPECT_GT(hits, 100);
+    if (scale == 1.0)
+    {
+      reference = img;
+      EXPECT_GT(img.Stats.RefinementSteps, 4 * std::uint64_t(hits));
+    }
+    else
+    {
+      EXPECT_EQ(img.Position, reference.Position);
+      EXPECT_EQ(img.Stats.RefinementSteps, reference.Stats.RefinementSteps);
+    }
+  }
+}
+
 TEST(Plateau, ThresholdAlongAWholeFaceAndADegenerateRange)
 {
   // g = 0 (x < 8), 100 (x = 8), 200 (x > 8): the level set 100 is exactly the plane x = 8.

@@ -224,6 +224,24 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
       castsPerFrame, differing);
     check(castsPerFrame == 1, "depth peeling for volumes casts the rays once a frame");
     check(differing == 0 && peeledZ == volumesZ, "and gives the image of peeling without it");
+    // One mapper for two volumes: each is rendered after the peeling (the second was lost).
+    vtkNew<vtkVolume> twin;
+    twin->SetMapper(mapper);
+    twin->SetPosition(-22, 0, 0);
+    ren->AddVolume(twin);
+    ren->UseDepthPeelingForVolumesOff();
+    win->Render();
+    buffers(peeledZ, peeledRgb);
+    ren->UseDepthPeelingForVolumesOn();
+    win->Render();
+    buffers(volumesZ, volumesRgb);
+    ren->RemoveVolume(twin);
+    differing = 0;
+    for (std::size_t k = 0; k < peeledRgb.size(); ++k)
+    {
+      differing += std::abs(int(peeledRgb[k]) - int(volumesRgb[k])) > 2;
+    }
+    check(differing == 0 && peeledZ == volumesZ, "two volumes of one mapper: both drawn after the peeling");
     ren->UseDepthPeelingForVolumesOff();
     ren->UseDepthPeelingOff();
     ren->RemoveActor(glassPlane);

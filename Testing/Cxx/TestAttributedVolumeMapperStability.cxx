@@ -434,6 +434,24 @@ int TestAttributedVolumeMapperStability(int, char*[])
       r.Look(v.Image);
       CheckSphere(r, v, far.Name, 0.3);
     }
+    // 32-bit integers a float holds exactly are read as they are: the image of the same values
+    // as 16-bit integers, bit for bit.
+    std::string bytes[2];
+    int k = 0;
+    for (int type : { VTK_SHORT, VTK_INT })
+    {
+      vtkSmartPointer<vtkDataArray> gray;
+      gray.TakeReference(vtkDataArray::CreateDataArray(type));
+      vtkNew<vtkUnsignedCharArray> labels;
+      Volume v(24, 24, 24, 7.3, gray, labels, 1000, 1100);
+      Renderer r;
+      r.Table->SetObject(1, "sphere", 1050, 30000, 1, 0.8, 0.6);
+      r.Mapper->SetInputDataObject(v.Image);
+      r.Look(v.Image);
+      const Result res = RenderAndCheck(r, "int16 and int32 at 1000");
+      bytes[k++] = res.Rendered && res.Hits > 100 ? ImageBytes(res.Image) : std::string();
+    }
+    EXPECT(!bytes[0].empty() && bytes[0] == bytes[1], "int32 values within 2^24: the image of int16");
   }
 
   // Labels missing from the table, and 65 535 distinct labels in a ushort map: the sphere

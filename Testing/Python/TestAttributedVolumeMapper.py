@@ -231,6 +231,22 @@ check(mapper.RenderToImage(ren, volume, 64, 48, out) == 1, "a clipping plane wit
 moved_cut = min(hit_xs(out))
 check(abs(plain_cut - c[0]) < 1e-6 and abs(moved_cut - (c[0] + 5)) < 1e-6,
       "the plane's transform moves the cut: %g -> %g (centre %g)" % (plain_cut, moved_cut, c[0]))
+# A rotation with an anisotropic scale as well: every hit is on the kept side of the function
+# VTK evaluates (vtkPlane.FunctionValue applies the transform), and the cut face lies on it.
+turn = vtkTransform()  # about the centre, which stays on the plane
+turn.Translate(c)
+turn.RotateWXYZ(35, 0.3, 1, 0.2)
+turn.Scale(1.5, 0.7, 1.2)
+turn.Translate(-c[0], -c[1], -c[2])
+cut.SetTransform(turn)
+check(mapper.RenderToImage(ren, volume, 64, 48, out) == 1, "a clipping plane with a rotation and a scale")
+labels_out, positions_out = out.GetPointData().GetArray("Label"), out.GetPointData().GetArray("Position")
+values = [cut.FunctionValue(positions_out.GetTuple3(p)) for p in range(labels_out.GetNumberOfTuples())
+          if labels_out.GetValue(p)]
+on_face = sum(1 for v in values if abs(v) < 1e-9)
+check(len(values) > 300 and min(values) > -1e-9 and on_face > 100,
+      "hits on the kept side of the transformed plane: %d hits, least value %g, %d on the cut face"
+      % (len(values), min(values) if values else 0, on_face))
 general = vtkGeneralTransform()
 general.Translate(-5, 0, 0)
 cut.SetTransform(general)
