@@ -158,6 +158,13 @@ struct Renderer
     this->Prop->SetMapper(this->Mapper);
     this->Ren->AddVolume(this->Prop);
   }
+  /// Object 1, "sphere", of range [lo, hi] in `image`, seen by Look.
+  void Show(vtkImageData* image, double lo, double hi, bool parallel = true)
+  {
+    this->Table->SetObject(1, "sphere", lo, hi, 1, 0.8, 0.6);
+    this->Mapper->SetInputDataObject(image);
+    this->Look(image, parallel);
+  }
   /// An oblique camera on the image's centre that sees all of it.
   void Look(vtkImageData* image, bool parallel = true)
   {
@@ -299,9 +306,7 @@ void FullRange(const char* name)
   Volume v(24, 24, 24, 7.3, gray, labels, lo, hi);
   Renderer r;
   const double mid = 0.5 * lo + 0.5 * hi;
-  r.Table->SetObject(1, "sphere", mid, hi, 1, 0.8, 0.6);
-  r.Mapper->SetInputDataObject(v.Image);
-  r.Look(v.Image);
+  r.Show(v.Image, mid, hi);
   // Integer types: rounding of the ramp's values; the surface is at the 0.5 level.
   CheckSphere(r, v, std::string("full-range ") + name, 0.3);
 }
@@ -374,9 +379,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       }
       v.MarkNonFinite();
       Renderer r;
-      r.Table->SetObject(1, "sphere", 100, 1e30, 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(v.Image);
-      r.Look(v.Image);
+      r.Show(v.Image, 100, 1e30);
       // Every locator and both reconstructions (the linear step once gave NaN positions at an
       // infinite value: inf / inf).
       for (int locator = 0; locator < 3; ++locator)
@@ -429,9 +432,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       vtkNew<vtkUnsignedCharArray> labels;
       Volume v(24, 24, 24, 7.3, gray, labels, far.Lo, far.Hi);
       Renderer r;
-      r.Table->SetObject(1, "sphere", 0.5 * (far.Lo + far.Hi), far.Hi + 1000 * (far.Hi - far.Lo), 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(v.Image);
-      r.Look(v.Image);
+      r.Show(v.Image, 0.5 * (far.Lo + far.Hi), far.Hi + 1000 * (far.Hi - far.Lo));
       CheckSphere(r, v, far.Name, 0.3);
     }
     // 32-bit integers a float holds exactly are read as they are: the image of the same values
@@ -445,9 +446,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       vtkNew<vtkUnsignedCharArray> labels;
       Volume v(24, 24, 24, 7.3, gray, labels, 1000, 1100);
       Renderer r;
-      r.Table->SetObject(1, "sphere", 1050, 30000, 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(v.Image);
-      r.Look(v.Image);
+      r.Show(v.Image, 1050, 30000);
       const Result res = RenderAndCheck(r, "int16 and int32 at 1000");
       bytes[k++] = res.Rendered && res.Hits > 100 ? ImageBytes(res.Image) : std::string();
     }
@@ -504,9 +503,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     for (bool parallel : { true, false })
     {
       Renderer r;
-      r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(v.Image);
-      r.Look(v.Image, parallel);
+      r.Show(v.Image, 100, 255, parallel);
       CheckSphere(r, v, std::string(g.Name) + (parallel ? ", parallel" : ", perspective"), g.Bound, g.MinHits);
     }
   }
@@ -573,9 +570,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     for (vtkImageData* image : { v.Image.Get(), mirrored.Get() })
     {
       Renderer r;
-      r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(image);
-      r.Look(image, false);
+      r.Show(image, 100, 255, false);
       r.Ren->GetActiveCamera()->Azimuth(31);
       r.Ren->GetActiveCamera()->Elevation(17);
       const char* what = k ? "mirrored by the direction matrix" : "negative spacing along x and z";
@@ -619,9 +614,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkUnsignedCharArray> labels;
     Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
     Renderer r;
-    r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
-    r.Mapper->SetInputDataObject(v.Image);
-    r.Look(v.Image);
+    r.Show(v.Image, 100, 255);
     struct Bad
     {
       const char* What;
@@ -764,9 +757,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     for (bool parallel : { false, true })
     {
       Renderer r;
-      r.Table->SetObject(1, "sphere", 0, 1000, 1, 0.8, 0.6);
-      r.Mapper->SetInputDataObject(v.Image);
-      r.Look(v.Image, parallel);
+      r.Show(v.Image, 0, 1000, parallel);
       vtkCamera* cam = r.Ren->GetActiveCamera();
       // Far from the origin, as an image in scanner coordinates is: the eye's distance swamps
       // the near plane's in the composite matrix.
@@ -828,9 +819,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     const std::vector<unsigned char> sphere(gray->GetPointer(0), gray->GetPointer(0) + gray->GetNumberOfValues());
     gray->Fill(0);
     Renderer r;
-    r.Table->SetObject(1, "sphere", 100, 255, 1, 0.8, 0.6);
-    r.Mapper->SetInputDataObject(v.Image);
-    r.Look(v.Image);
+    r.Show(v.Image, 100, 255);
     const Result empty = RenderAndCheck(r, "gray all 0");
     EXPECT(empty.Rendered && empty.Hits == 0, "gray all 0: nothing (%d hits)", empty.Hits);
     std::copy(sphere.begin(), sphere.end(), gray->GetPointer(0));
@@ -1006,9 +995,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkUnsignedCharArray> labels;
     Volume v(40, 40, 40, 13.1, gray, labels, -1000, 1000);
     Renderer r;
-    r.Table->SetObject(1, "sphere", 0, 1000, 1, 0.8, 0.6);
-    r.Mapper->SetInputDataObject(v.Image);
-    r.Look(v.Image, false);
+    r.Show(v.Image, 0, 1000, false);
     struct Log
     {
       std::vector<double> Progress;
