@@ -1,6 +1,7 @@
 // Unit tests of the ray-casting core: interpolation, root finding, reclassification, surface
 // location, determinism and the agreement of specialized kernels with the reference.
 #include "avolInterpolation.h"
+#include "avolKernel.h"
 #include "avolRayCaster.h"
 #include "avolRootFind.h"
 #include "avolTestScenes.h"
@@ -147,6 +148,37 @@ TEST(Interpolation, LocateCellClampsNonFinite)
 
 // ---------------------------------------------------------------------------------------------
 // Root finders on closed-form profiles.
+
+TEST(PixelResult, ColourBytesRoundAsLround)
+{
+  // The bytes of a colour component: std::lround(255 v) of v clamped to [0, 1], exactly, also
+  // within a few ulps of every rounding boundary (k + 0.5) / 255, and 0 for NaN.
+  auto reference = [](float v) {
+    return static_cast<unsigned char>(std::lround(255.f * std::min(std::max(v, 0.f), 1.f)));
+  };
+  std::vector<float> values = { -1.f, -0.f, 0.f, 1e-30f, 1.f, 1.5f, 1e30f };
+  for (int k = 0; k <= 255; ++k)
+  {
+    for (const float centre : { (k + 0.5f) / 255.f, float(k) / 255.f })
+    {
+      float lo = centre, hi = centre;
+      for (int u = 0; u < 4; ++u)
+      {
+        values.push_back(lo);
+        values.push_back(hi);
+        lo = std::nextafter(lo, -1.f);
+        hi = std::nextafter(hi, 2.f);
+      }
+    }
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-0.1f, 1.1f);
+  for (int n = 0; n < 100000; ++n)
+    values.push_back(u(rng));
+  for (float v : values)
+    ASSERT_EQ(int(avol::detail::PixelResult::Byte(v)), int(reference(v))) << v;
+  EXPECT_EQ(int(avol::detail::PixelResult::Byte(std::nanf(""))), 0);
+}
 
 TEST(RootFind, LinearFormulaAndPlateau)
 {
