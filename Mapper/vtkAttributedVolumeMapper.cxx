@@ -159,9 +159,8 @@ struct ArrayView
 };
 
 /// Gray values are processed in float: (value - offset) x scale. The offset is the middle of
-/// the finite range for types with more digits than a float (double, and 32- and 64-bit
-/// integers beyond 2^24) whose range lies far from 0 (its middle beyond twice its width): a
-/// float keeps 24 bits of
+/// the finite range for data a float does not hold exactly (double, and integers beyond 2^24)
+/// whose range lies far from 0 (its middle beyond twice its width): a float keeps 24 bits of
 /// the value, so CT numbers stored with an offset of 1e6, or 32-bit data near 2^31, kept only
 /// their leading digits. Data whose finite values (after the offset) exceed 2^100 in magnitude
 /// (beyond, differences of float values may overflow) are scaled by a power of two, exactly, to
@@ -175,15 +174,13 @@ void GrayTransformFor(vtkDataArray* gray, double& offset, double& scale)
   scale = 1;
   double r[2];
   gray->GetFiniteRange(r, 0);
+  // Floats, and integers up to 2^24, are exact in a float: those need no offset (it would
+  // change the rounding of interpolated values, and the image, for nothing).
   const int type = gray->GetDataType();
-  const bool floatExact = type == VTK_FLOAT || type == VTK_CHAR || type == VTK_SIGNED_CHAR ||
-    type == VTK_UNSIGNED_CHAR || type == VTK_SHORT || type == VTK_UNSIGNED_SHORT;
-  // Integers up to 2^24 are exact in a float: those need no offset (it would change the
-  // rounding of interpolated values, and the image, for nothing).
-  const bool exactIntegers = type != VTK_DOUBLE && std::max(std::fabs(r[0]), std::fabs(r[1])) <= 16777216.0;
+  const bool exact = type == VTK_FLOAT ||
+    (type != VTK_DOUBLE && std::max(std::fabs(r[0]), std::fabs(r[1])) <= 16777216.0);
   const double middle = 0.5 * r[0] + 0.5 * r[1], width = r[1] - r[0];
-  if (!floatExact && !exactIntegers && r[0] <= r[1] && std::isfinite(middle) && std::isfinite(width) &&
-    std::fabs(middle) > 2 * width)
+  if (!exact && r[0] <= r[1] && std::isfinite(middle) && std::isfinite(width) && std::fabs(middle) > 2 * width)
   {
     offset = middle;
   }
