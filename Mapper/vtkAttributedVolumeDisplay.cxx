@@ -178,6 +178,10 @@ public:
 //------------------------------------------------------------------------------
 vtkStandardNewMacro(vtkAttributedVolumeDisplay);
 
+// An error of the display, raised on its Reporter (the owning mapper) when it has one.
+#define avolDisplayError(x)                                                                       \
+  vtkErrorWithObjectMacro(this->Reporter ? this->Reporter : static_cast<vtkObject*>(this), x)
+
 //------------------------------------------------------------------------------
 vtkAttributedVolumeDisplay::vtkAttributedVolumeDisplay()
   : Internals(new vtkInternals)
@@ -256,7 +260,7 @@ bool vtkAttributedVolumeDisplay::ReadDepth(vtkRenderer* ren,
     // geometry the rays must stop at is in that one's depth (the window's is stale).
     if (!ReadBoundDepth(win, drawBinding, w, h, z.data()))
     {
-      vtkErrorMacro("Reading the depth of the render pass's framebuffer failed (a multisampled "
+      avolDisplayError("Reading the depth of the render pass's framebuffer failed (a multisampled "
                     "one cannot be read; the viewport must be the renderer's size).");
       return false;
     }
@@ -275,7 +279,7 @@ bool vtkAttributedVolumeDisplay::ReadDepth(vtkRenderer* ren,
   }
   if (ok != VTK_OK)
   {
-    vtkErrorMacro("Reading the depth buffer failed.");
+    avolDisplayError("Reading the depth buffer failed.");
     return false;
   }
   depth.swap(z);
@@ -302,7 +306,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   {
     if (rw)
     {
-      vtkErrorMacro("Draw needs an OpenGL render window, not a " << rw->GetClassName() << ".");
+      avolDisplayError("Draw needs an OpenGL render window, not a " << rw->GetClassName() << ".");
     }
     return;
   }
@@ -316,7 +320,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   win->GetState()->vtkglGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
   if (maxSize > 0 && (width > maxSize || height > maxSize))
   {
-    vtkErrorMacro(
+    avolDisplayError(
       "Image " << width << "x" << height << " exceeds the maximum texture size " << maxSize << ".");
     return;
   }
@@ -404,7 +408,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
     ostate->vtkglPixelStorei(GL_UNPACK_ROW_LENGTH, unpackRowLength);
     if (!ok)
     {
-      vtkErrorMacro("Uploading the " << width << "x" << height << " image failed.");
+      avolDisplayError("Uploading the " << width << "x" << height << " image failed.");
       return;
     }
   }
@@ -423,7 +427,7 @@ void vtkAttributedVolumeDisplay::Draw(vtkRenderer* ren,
   }
   if (!quad->Program || !quad->Program->GetCompiled())
   {
-    vtkErrorMacro("The display shader failed to compile.");
+    avolDisplayError("The display shader failed to compile.");
     quad.reset();
     return;
   }
@@ -488,6 +492,7 @@ void vtkAttributedVolumeDisplay::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "LinearInterpolation: " << (this->LinearInterpolation ? "On" : "Off") << "\n";
+  os << indent << "Reporter: " << static_cast<const void*>(this->Reporter) << "\n";
   const vtkInternals& in = *this->Internals;
   os << indent << "Texture size: " << (in.Color ? static_cast<int>(in.Color->GetWidth()) : 0) << "x"
      << (in.Color ? static_cast<int>(in.Color->GetHeight()) : 0) << "\n";

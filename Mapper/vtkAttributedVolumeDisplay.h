@@ -110,11 +110,19 @@ public:
   vtkBooleanMacro(LinearInterpolation, bool);
   ///@}
 
+  /**
+   * The object errors are reported on: the mapper that owns the display, so that its
+   * ErrorEvent observers see them (the display is private to it). Null (the default): the
+   * display itself. Not reference-counted: the owner holds the display, not the reverse.
+   */
+  void SetReporter(vtkObject* owner) { this->Reporter = owner; }
+
 protected:
   vtkAttributedVolumeDisplay();
   ~vtkAttributedVolumeDisplay() override;
 
   bool LinearInterpolation = true;
+  vtkObject* Reporter = nullptr;
 
 private:
   vtkAttributedVolumeDisplay(const vtkAttributedVolumeDisplay&) = delete;

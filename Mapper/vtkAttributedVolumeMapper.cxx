@@ -439,6 +439,9 @@ vtkAttributedVolumeMapper::vtkAttributedVolumeMapper()
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   this->SetLabelArrayName("Labels");
+  // The display's errors (a depth read or an upload failing, ...) are the mapper's: its
+  // ErrorEvent observers see them.
+  this->Impl->Display->SetReporter(this);
 }
 
 vtkAttributedVolumeMapper::~vtkAttributedVolumeMapper()

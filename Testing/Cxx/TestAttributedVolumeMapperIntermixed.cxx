@@ -6,6 +6,8 @@
 //  - the depth the mapper writes equals the exact depth of the subvoxel surface (headless path);
 //  - a translucent volume writes no depth: a second volume behind it shows through;
 //  - inside vtkSSAOPass (a pass with its own framebuffer) the frame finds the same surfaces;
+//  - inside a pass whose framebuffer is multisampled (its depth cannot be read) the mapper
+//    raises an error its own ErrorEvent observers see;
 //  - with depth peeling for volumes the volume is cast once and drawn after the peeling.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
@@ -15,6 +17,7 @@
 #include "vtkActor2D.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
+#include "vtkCameraPass.h"
 #include "vtkCommand.h"
 #include "vtkCullerCollection.h"
 #include "vtkCylinderSource.h"
@@ -22,6 +25,10 @@
 #include "vtkFrustumCoverageCuller.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLFramebufferObject.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLState.h"
 #include "vtkPlaneSource.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
@@ -29,6 +36,7 @@
 #include "vtkPolyDataMapper2D.h"
 #include "vtkProperty.h"
 #include "vtkRegressionTestImage.h"
+#include "vtkRenderState.h"
 #include "vtkRenderStepsPass.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -39,7 +47,51 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
+
+namespace
+{
+/// The scene's usual steps, drawn into a 4x multisampled framebuffer of the pass's own (then
+/// discarded): the framebuffer the volume's rays would need the depth of cannot be read.
+class MultisampledPass : public vtkRenderPass
+{
+public:
+  static MultisampledPass* New();
+  vtkTypeMacro(MultisampledPass, vtkRenderPass);
+  void Render(const vtkRenderState* s) override
+  {
+    vtkOpenGLRenderWindow* win = vtkOpenGLRenderWindow::SafeDownCast(s->GetRenderer()->GetRenderWindow());
+    int w = 0, h = 0;
+    s->GetRenderer()->GetTiledSize(&w, &h);
+    vtkOpenGLState* state = win->GetState();
+    state->PushFramebufferBindings();
+    if (!this->Framebuffer->GetFBOIndex())
+    {
+      this->Framebuffer->SetContext(win);
+      this->Complete = this->Framebuffer->PopulateFramebuffer(w, h, false, 1, VTK_UNSIGNED_CHAR, true, 24, 4);
+    }
+    this->Framebuffer->Bind();
+    this->Framebuffer->ActivateDrawBuffer(0);
+    this->Camera->Render(s);
+    state->PopFramebufferBindings();
+    this->NumberOfRenderedProps = this->Camera->GetNumberOfRenderedProps();
+  }
+  void ReleaseGraphicsResources(vtkWindow* w) override
+  {
+    this->Camera->ReleaseGraphicsResources(w);
+    this->Framebuffer->ReleaseGraphicsResources(w);
+  }
+  bool Complete = false;
+
+protected:
+  MultisampledPass() { this->Camera->SetDelegatePass(this->Steps); }
+  vtkNew<vtkRenderStepsPass> Steps;
+  vtkNew<vtkCameraPass> Camera;
+  vtkNew<vtkOpenGLFramebufferObject> Framebuffer;
+};
+vtkStandardNewMacro(MultisampledPass);
+} // namespace
 
 int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
 {
@@ -179,6 +231,31 @@ int TestAttributedVolumeMapperIntermixed(int argc, char* argv[])
       static_cast<unsigned long long>(ssaoHits), static_cast<unsigned long long>(plainHits), depthMismatches);
     check(ssaoHits == plainHits && plainHits > 5000, "with vtkSSAOPass the rays find the plain frame's surfaces");
     check(depthMismatches < 20, "with vtkSSAOPass the volume's depth is that of the plain frame");
+    win->Render();
+  }
+  // A pass whose framebuffer is multisampled: its depth cannot be read, and the mapper says so
+  // through its own ErrorEvent (the error is the private display object's, which nobody
+  // observes: it was only printed).
+  {
+    std::vector<std::string> errors;
+    vtkNew<vtkCallbackCommand> collect;
+    collect->SetClientData(&errors);
+    collect->SetCallback([](vtkObject*, unsigned long, void* list, void* message) {
+      static_cast<std::vector<std::string>*>(list)->push_back(static_cast<const char*>(message));
+    });
+    const unsigned long tag = mapper->AddObserver(vtkCommand::ErrorEvent, collect);
+    vtkNew<MultisampledPass> pass;
+    ren->SetPass(pass);
+    win->Render();
+    ren->SetPass(nullptr);
+    mapper->RemoveObserver(tag);
+    pass->ReleaseGraphicsResources(win);
+    const bool said = errors.size() == 1 && errors[0].find("multisampled") != std::string::npos;
+    std::printf("multisampled pass framebuffer (complete: %d): %zu errors on the mapper%s%s\n", int(pass->Complete),
+      errors.size(), errors.empty() ? "" : ": ", errors.empty() ? "" : errors[0].c_str());
+    check(pass->Complete, "the test pass's multisampled framebuffer is complete");
+    check(said, "a pass framebuffer whose depth cannot be read raises an error on the mapper");
+    check(!mapper->GetLastDepthRead(), "and its frame read no depth");
     win->Render();
   }
   // Dual depth peeling of volumes (UseDepthPeelingForVolumes, with translucent geometry)
