@@ -26,7 +26,7 @@
  * helix tube). C++ code can reach the underlying avol::phantom::Scene through
  * vtkAnalyticPhantomSourceAccess (vtkAnalyticPhantomSourceInternals.h).
  *
- * Presets build the phantoms of the accuracy benchmark (ACCURACY.md): they replace the
+ * Presets build the phantoms of the accuracy benchmark (Testing/ACCURACY.md): they replace the
  * shapes, keep the grid and the other settings, and size things in voxels (one voxel = the
  * smallest spacing), centred at index Dimensions/2 + (0.31, -0.17, 0.43) and oriented with the
  * grid's (orthonormalized) direction matrix. They are made for 64^3 grids (the default).

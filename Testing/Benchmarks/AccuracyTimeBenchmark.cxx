@@ -1,6 +1,6 @@
 // attributedvolume-accuracy-benchmark: what accuracy costs in time.
 //
-// Renders the phantoms of ACCURACY.md (partial-volume spheres R = 4..32, an oblique plane, a
+// Renders the phantoms of Testing/ACCURACY.md (partial-volume spheres R = 4..32, an oblique plane, a
 // torus, a thin helix as partial-volume and as manual segmentation, nested shells with touching
 // and with gap ranges) in a magnified view (several pixels per voxel, paper fig. 8/9) and at
 // about one pixel per voxel, plus the Colin27 head (time and picture only), with every setting
@@ -159,7 +159,7 @@ Truth ComputeTruth(const avol::phantom::Scene& scene, const avol::accuracy::Came
   return t;
 }
 
-/// Coverage error (%) of ACCURACY.md for renderers that give no depth (hit/miss and label only).
+/// Coverage error (%) of Testing/ACCURACY.md for renderers that give no depth (hit/miss and label only).
 double CoverageFromTruth(const Truth& t, const Image& img)
 {
   int errors = 0;
@@ -172,7 +172,7 @@ double CoverageFromTruth(const Truth& t, const Image& img)
 
 /// Lower bound of the normal error from a diffuse-only white headlight image: the intensity is
 /// cos(theta) of the angle between the normal and the light, so |theta_rendered - theta_true| is
-/// a lower bound of the angle between the rendered and the true normal (ACCURACY.md). 8-bit
+/// a lower bound of the angle between the rendered and the true normal (Testing/ACCURACY.md). 8-bit
 /// intensities put a floor of about 0.2 degrees under it.
 void NormalLowerBound(const Truth& t, const Image& img, double& mean, double& p95)
 {
@@ -200,7 +200,7 @@ void NormalLowerBound(const Truth& t, const Image& img, double& mean, double& p9
   }
 }
 
-/// ACCURACY.md's metrics of an image with depth (avol::accuracy::Measure). Without normals the
+/// Testing/ACCURACY.md's metrics of an image with depth (avol::accuracy::Measure). Without normals the
 /// normal figures of the report are meaningless (the light direction is passed instead).
 avol::accuracy::Report MeasureImage(const avol::phantom::Scene& scene,
   const avol::accuracy::Camera& cam, const Image& img, double voxel,
@@ -232,7 +232,7 @@ avol::accuracy::Report MeasureImage(const avol::phantom::Scene& scene,
 }
 
 /// Position and normal error at the vertices of a mesh against the exact surface of `label`
-/// (what ACCURACY.md's table gives for the mesh routes). The orientation of the mesh's normals
+/// (what Testing/ACCURACY.md's table gives for the mesh routes). The orientation of the mesh's normals
 /// is taken as a whole (flipped if most point inward).
 avol::accuracy::Report MeasureVertices(
   const avol::phantom::Scene& scene, vtkPolyData* mesh, int label, double voxel)
@@ -1037,7 +1037,7 @@ std::vector<PhantomSpec> MakePhantoms(bool smoke)
   manual.Threshold = 0.5; // on the label indicator, for the peers
   s.push_back(manual);
   // Manual segmentations of a sphere and an oblique plane: labels from the voxel centres, gray
-  // values without a boundary (ACCURACY.md's manual phantoms).
+  // values without a boundary (Testing/ACCURACY.md's manual phantoms).
   PhantomSpec manualSphere = manual;
   manualSphere.Name = "sphere R=8, manual labels";
   manualSphere.Key = "manualsphere";
@@ -1839,7 +1839,7 @@ void WriteMarkdown(const Context& ctx, const std::string& path, const std::strin
        "ratios less so than the absolute values.\n"
        "- Position error (voxel) and normal error (deg) per hit pixel against the exact surface "
        "(Testing/Common/avolAccuracy.h). For the mesh routes they are taken at the mesh "
-       "vertices (as in ACCURACY.md); their extraction time is listed apart (not in the frame "
+       "vertices (as in Testing/ACCURACY.md); their extraction time is listed apart (not in the frame "
        "time).\n"
        "- Normal LB: lower bound of the normal error from a diffuse-only white headlight image, "
        "cos(theta) = intensity, |theta_rendered - theta_true| (8-bit floor about 0.2 deg); the "

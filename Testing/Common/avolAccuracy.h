@@ -1,4 +1,4 @@
-// avolAccuracy.h: the accuracy metrics of ../shared/ACCURACY.md, computed from a rendered image
+// avolAccuracy.h: the accuracy metrics of Testing/ACCURACY.md, computed from a rendered image
 // (RenderToImage's Position/Normal/Label arrays) against a phantom's exact ground truth.
 //
 // Shared by the accuracy tests (Testing/Cxx) and the accuracy/time benchmark

@@ -1,5 +1,5 @@
 // Accuracy of vtkAttributedVolumeMapper against the exact ground truth of the phantom source
-// (metrics of ACCURACY.md), on the headless path: the partial-volume sphere R = 16 voxels with
+// (metrics of Testing/ACCURACY.md), on the headless path: the partial-volume sphere R = 16 voxels with
 // an off-grid centre, plain and with anisotropic spacing, a direction matrix and a vtkVolume
 // user matrix; the classical modes must be at least 5x worse in position. A manually segmented
 // sphere with the 2^3 trilinear and the 4^3 B-spline label indicator.
