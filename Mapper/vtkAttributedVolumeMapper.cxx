@@ -304,6 +304,15 @@ struct vtkAttributedVolumeMapper::Internals
   ArrayView Gray[avol::Frame::MaxVolumes], Labels;
   bool SameGrayTypes = true; // all classification volumes of one scalar type (else all float)
   avol::Statistics Stats;
+  std::string KernelName; // the last frame's kernel ("" until a frame is cast)
+  /// A frame begins: the last one's statistics go (a frame that fails reports none).
+  void StartFrame(vtkAttributedVolumeMapper* m)
+  {
+    this->Stats = avol::Statistics();
+    this->KernelName.clear();
+    m->LastRenderTime = 0;
+    m->LastNumberOfThreads = 0;
+  }
   std::vector<unsigned char> Color;
   std::vector<float> Depth, DepthLimit, WindowDepth;
   // What the last Render drew, for Pick: its renderer, viewport and image size.
@@ -922,6 +931,11 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     return "a renderer and a volume are required";
   }
+  if (m->GetBlendMode() != vtkVolumeMapper::COMPOSITE_BLEND)
+  {
+    return "blend mode " + std::to_string(m->GetBlendMode()) +
+      " is not supported: the mapper composites its objects' surfaces front to back (COMPOSITE_BLEND)";
+  }
   if (m->GetNumberOfInputConnections(0) < 1 && !m->GetInputDataObject(0, 0))
   {
     return "no input";
@@ -1318,7 +1332,10 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
         }
       });
       m->UpdateProgress(double(std::min(next.load(), last)) / tiles);
-      aborted = m->GetAbortExecute() || (window && window->CheckAbortStatus());
+      // An abort asked for at the last report (1.0: every ray is cast) comes too late: the
+      // frame is complete and is kept.
+      const bool done = b + 1 == batches && next.load() >= last;
+      aborted = !done && (m->GetAbortExecute() || (window && window->CheckAbortStatus()));
     }
   }
   stats = avol::Statistics();
@@ -1393,6 +1410,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
     vtkErrorMacro("RenderToImage: out of memory for the arrays of a " << width << " x " << height << " image.");
     return 0;
   }
+  this->Impl->StartFrame(this);
   avol::Frame frame;
   const std::string err = OrOutOfMemory(
     [&] { return FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame); });
@@ -1438,6 +1456,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   timer->StartTimer();
   this->InvokeEvent(vtkCommand::StartEvent);
   const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats, this->LastNumberOfThreads, nullptr);
+  this->Impl->KernelName = this->Impl->Caster.GetKernelName();
   this->InvokeEvent(vtkCommand::EndEvent);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();
@@ -1497,6 +1516,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const int height = std::max(1, int(std::lround(vh / isd)));
   this->LastImageSampleDistance = isd;
 
+  impl.StartFrame(this);
   avol::Frame frame;
   this->LastDepthRead = false;
   std::string err =
@@ -1564,6 +1584,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   timer->StartTimer();
   this->InvokeEvent(vtkCommand::StartEvent);
   const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, this->LastNumberOfThreads, ren->GetRenderWindow());
+  impl.KernelName = impl.Caster.GetKernelName();
   this->InvokeEvent(vtkCommand::EndEvent);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();
@@ -1749,7 +1770,7 @@ const char* vtkAttributedVolumeMapper::GetStageName(int stage)
 }
 const char* vtkAttributedVolumeMapper::GetLastKernelName() const
 {
-  return this->Impl->Caster.GetKernelName();
+  return this->Impl->KernelName.c_str();
 }
 int vtkAttributedVolumeMapper::GetNumberOfDataBuilds() const
 {

@@ -36,6 +36,10 @@
  * transform, if linear) and vtkVolumeMapper's cropping regions cut the volume; cut faces show
  * the objects' colours, shaded with the cutting plane's normal.
  *
+ * The mapper draws surfaces: the objects' surfaces composited front to back, which is
+ * vtkVolumeMapper's COMPOSITE_BLEND; other blend modes (maximum intensity, additive, ...) are
+ * refused with an error.
+ *
  * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
  * the number of threads. Progress events are sent during a frame and
  * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it.
@@ -358,9 +362,12 @@ public:
    * Renders the volume as seen by the renderer's active camera and lights into `output`, an
    * image of width x height pixels, without OpenGL. Pixel (i, j) is the ray through that pixel's
    * centre at aspect width/height. Point arrays: "Color" (RGBA unsigned char), "Position" (world
-   * xyz of the visible surface, double), "Normal" (world unit normal, float), "Label" (label of
-   * the hit object, int, 0 = none) and "Depth" (window depth in [0, 1], float, 1 = none).
-   * Returns 1 on success, 0 on error (reported with vtkErrorMacro; output then empty).
+   * xyz of the visible surface, double), "Normal" (world unit normal, float, turned toward the
+   * viewer: surfaces are lit from both sides), "Label" (label of the hit object, int, 0 = none)
+   * and "Depth" (window depth in [0, 1], float, 1 = none).
+   * Returns 1 on success; 0 on error (reported with vtkErrorMacro; output then empty) or when
+   * the frame was aborted (SetAbortExecute from a ProgressEvent observer; output empty, no
+   * error). An abort asked for at the last ProgressEvent (1.0, every ray cast) keeps the frame.
    */
   int RenderToImage(vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output);
 
@@ -376,7 +383,8 @@ public:
   vtkGetObjectMacro(OracleImage, vtkImageData);
 
   ///@{
-  /// Statistics of the last frame.
+  /// Statistics of the last frame (all zero, and an empty kernel name, after a frame that failed
+  /// before its rays were cast).
   vtkTypeUInt64 GetLastNumberOfRays() const;
   vtkTypeUInt64 GetLastNumberOfSamples() const;
   vtkTypeUInt64 GetLastNumberOfInterpolations() const;

@@ -91,6 +91,19 @@ table.GetRange(1, r)
 check(r == [100.0, 255.0], "the range is unchanged: %s" % r)
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1, "renders again after the fix")
 
+# Blend modes other than composite are refused, not ignored (the image was the composite one).
+# A frame that fails reports no statistics of the frame before it.
+hits_before = mapper.GetLastNumberOfHits()
+errors.clear()
+mapper.SetBlendModeToMaximumIntensity()
+check(mapper.RenderToImage(ren, volume, 8, 8, image) == 0 and len(errors) == 1, "maximum intensity blending is refused")
+check(hits_before > 0 and mapper.GetLastNumberOfHits() == 0 and mapper.GetLastNumberOfRays() == 0
+      and mapper.GetLastKernelName() == "", "the failed frame's statistics are empty (%d hits before)" % hits_before)
+mapper.SetBlendModeToComposite()
+check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1 and mapper.GetLastNumberOfHits() == hits_before
+      and mapper.GetLastKernelName() != "", "composite renders again, with its statistics")
+errors.clear()
+
 # The colour ellipsoid along the R, G, B axes: Python cannot pass the C++ null axes (None is
 # not 9 values), so there is an overload without them.
 table.SetObject(7, "by colour", 0, 1, 1, 1, 1)
