@@ -1051,6 +1051,17 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkImageData> again;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, again) == 1, "the next frame renders in full");
     EXPECT(bytesOf(again) == bytesOf(full) && !bytesOf(full).empty(), "the next frame is the full frame's image");
+    // A frame whose only report is its last (1.0: a small image, one batch) is complete when
+    // the abort comes: it is kept (it was thrown away).
+    vtkNew<vtkImageData> small, late;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, small) == 1, "a small frame renders");
+    log = Log();
+    log.Mapper = r.Mapper;
+    log.Abort = true;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, late) == 1 && log.Progress.size() == 1 &&
+        log.Progress[0] == 1.0,
+      "an abort at the last progress event (1.0) keeps the complete frame (%zu events)", log.Progress.size());
+    EXPECT(bytesOf(late) == bytesOf(small) && !bytesOf(small).empty(), "the kept frame is the frame");
     // A slow frame of one batch (64 tiles; a sample distance of 1/500 voxel, no skipping: 1.5 s
     // of work on two threads) still reports progress while it runs and stops at the first check.
     r.Mapper->AutoAdjustSampleDistancesOff();
