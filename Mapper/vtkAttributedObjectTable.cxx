@@ -54,6 +54,13 @@ bool ValidCoefficient(double x)
 {
   return x >= 0 && std::isfinite(x);
 }
+
+/// Colour components: in [0, 1] (0-255 values, as colour tables hold them, made every object
+/// white, silently).
+bool ValidColor(double r, double g, double b)
+{
+  return r >= 0 && r <= 1 && g >= 0 && g <= 1 && b >= 0 && b <= 1;
+}
 }
 
 int vtkAttributedObjectTable::SetObject(
@@ -65,10 +72,10 @@ int vtkAttributedObjectTable::SetObject(
                             << " is not <= upper bound " << upper << "; object not set.");
     return -1;
   }
-  if (!ValidCoefficient(r) || !ValidCoefficient(g) || !ValidCoefficient(b))
+  if (!ValidColor(r, g, b))
   {
     vtkErrorMacro("Object " << label << " (" << (name ? name : "") << "): colour " << r << ", " << g << ", " << b
-                            << " must be finite and not negative; object not set.");
+                            << " must be in [0, 1]; object not set.");
     return -1;
   }
   int i = this->FindObject(label);
@@ -210,10 +217,10 @@ void vtkAttributedObjectTable::GetRange(vtkIdType label, double range[2]) const
 
 void vtkAttributedObjectTable::SetColor(vtkIdType label, double r, double g, double b)
 {
-  if (!ValidCoefficient(r) || !ValidCoefficient(g) || !ValidCoefficient(b))
+  if (!ValidColor(r, g, b))
   {
     vtkErrorMacro("Colour of object " << label << ": " << r << ", " << g << ", " << b
-                                      << " must be finite and not negative; not set.");
+                                      << " must be in [0, 1]; not set.");
     return;
   }
   Entry* e = this->Find(label, "colour");

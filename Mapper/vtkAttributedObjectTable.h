@@ -37,7 +37,8 @@ public:
   /**
    * Adds the object of a label, or replaces it, with a threshold range and a colour (other
    * properties default: opaque, visible, threshold-classified on volume 0, ambient 0.1, diffuse
-   * 0.9, specular 0.2, power 10). Returns its index.
+   * 0.9, specular 0.2, power 10). Returns its index. Colour components are in [0, 1] (divide a
+   * colour table's 0-255 values by 255); others are an error (-1, the table unchanged).
    */
   int SetObject(vtkIdType label, const char* name, double lower, double upper, double r, double g,
     double b);

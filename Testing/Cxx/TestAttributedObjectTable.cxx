@@ -6,6 +6,7 @@
 #include "vtkCommand.h"
 #include "vtkNew.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -96,6 +97,17 @@ void TestModifiedTimes()
   const vtkMTimeType before = t->GetMTime();
   t->SetColorEllipsoid(2, centre, bad);
   CHECK(errors->Count == 1 && t->GetMTime() == before);
+  // Colours are in [0, 1]: a colour table's 0-255 values are refused (they made the object
+  // white), by SetColor and by SetObject, and leave the table as it was.
+  double rgb0[3], rgb1[3];
+  t->GetColor(2, rgb0);
+  t->SetColor(2, 255, 0, 0);
+  t->SetColor(2, 0.5, -0.1, 0);
+  CHECK(t->SetObject(3, "bytes", 0, 1, 200, 100, 50) == -1 && !t->HasLabel(3));
+  t->GetColor(2, rgb1);
+  CHECK(errors->Count == 4 && t->GetMTime() == before && std::equal(rgb0, rgb0 + 3, rgb1));
+  t->SetColor(2, 1, 0, 1); // the bounds themselves are colours
+  CHECK(errors->Count == 4);
 }
 
 void TestPrintSelf()
