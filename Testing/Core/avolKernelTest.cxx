@@ -180,6 +180,43 @@ TEST(PixelResult, ColourBytesRoundAsLround)
   EXPECT_EQ(int(avol::detail::PixelResult::Byte(std::nanf(""))), 0);
 }
 
+TEST(FlatBound, TheLargestMagnitudeTimesTheFactorOrTheGlobalBound)
+{
+  // kFlatGradient times the largest |v| (NaN ignored), or `global` where that is smaller: for
+  // the block sizes the kernels pass (64, 8) and other lengths, wherever the largest value, a
+  // NaN or an infinity is, and whatever its sign.
+  auto reference = [](const std::vector<float>& v, float global) {
+    float m = 0;
+    for (float x : v)
+      m = std::fabs(x) > m ? std::fabs(x) : m;
+    return std::min(float(avol::kFlatGradient) * m, global);
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-100.f, 100.f);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+  for (int n : { 0, 1, 3, 4, 5, 8, 63, 64 })
+  {
+    for (int at = 0; at < std::max(n, 1); ++at)
+    {
+      for (float special : { -1e4f, 1e4f, nan, -inf, -0.f })
+      {
+        std::vector<float> v(n);
+        for (float& x : v)
+          x = u(rng);
+        if (n)
+          v[at] = special;
+        for (float global : { inf, 1e-3f, 0.f })
+        {
+          const float bound = avol::detail::FlatBound(v.data(), n, global);
+          const float expected = reference(v, global);
+          ASSERT_TRUE(bound == expected) << n << " values, " << special << " at " << at << ": " << bound
+                                         << " instead of " << expected;
+        }
+      }
+    }
+  }
+}
+
 TEST(RootFind, LinearFormulaAndPlateau)
 {
   EXPECT_DOUBLE_EQ(LinearRoot(-1.0, 3.0), 0.25);
@@ -434,7 +471,7 @@ TEST(Reclassify, NaNAndInfinityClassifyAsNothing)
 
 struct SphereScene
 {
-  // ACCURACY.md's sphere: R = 16 voxels, centre off the grid by (0.31, -0.17, 0.43).
+  // Testing/ACCURACY.md's sphere: R = 16 voxels, centre off the grid by (0.31, -0.17, 0.43).
   Volume<std::uint8_t> V{ 48, 48, 48 };
   dvec3 Centre{ 24.31, 23.83, 24.43 };
   double Radius = 16;
