@@ -108,10 +108,22 @@ install(FILES
   "${CMAKE_BINARY_DIR}/AttributedVolumeConfig.cmake"
   "${CMAKE_BINARY_DIR}/AttributedVolumeConfigVersion.cmake"
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/AttributedVolume")
+# The same package from the build tree (AttributedVolume_DIR=<build>): its targets, exported
+# there as they are installed.
+export(EXPORT AttributedVolume NAMESPACE AttributedVolume::
+  FILE "${CMAKE_BINARY_DIR}/AttributedVolume-targets.cmake")
 
 add_subdirectory(Examples)
 if (AVOL_BUILD_TESTING)
   add_subdirectory(Testing/Core)
+  # The CMake package as another project uses it: from the build tree and installed.
+  foreach (mode IN ITEMS build install)
+    add_test(NAME "package.${mode}"
+      COMMAND "${CMAKE_COMMAND}" -DMODE=${mode} "-DBUILD_DIR=${CMAKE_BINARY_DIR}"
+        "-DWORK_DIR=${CMAKE_BINARY_DIR}/Testing/Temporary/package-${mode}"
+        -P "${CMAKE_CURRENT_SOURCE_DIR}/Testing/Package/run-package-test.cmake")
+    set_tests_properties("package.${mode}" PROPERTIES LABELS "package" TIMEOUT 600)
+  endforeach ()
   if (AVOL_BUILD_BENCHMARKS)
     add_subdirectory(Testing/Benchmarks)
   endif ()
