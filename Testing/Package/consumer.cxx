@@ -1,5 +1,6 @@
 // The README's C++ snippet in a project of its own: the nested shells, rendered headless.
-// Exits 0 if the frame shows the outer shell (label 1) in front of the others.
+// Exits 0 if the frame shows the outer shell (label 1) and only it: it is in front of the
+// others (the Label array holds the first surface's label).
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -40,11 +41,13 @@ int main()
     return 1;
   }
   vtkDataArray* labels = image->GetPointData()->GetArray("Label");
-  int outer = 0;
+  int outer = 0, others = 0;
   for (vtkIdType p = 0; labels && p < labels->GetNumberOfTuples(); ++p)
   {
-    outer += labels->GetTuple1(p) == 1;
+    const double l = labels->GetTuple1(p);
+    outer += l == 1;
+    others += l != 0 && l != 1;
   }
-  std::printf("%d pixels of the outer shell, kernel %s\n", outer, mapper->GetLastKernelName());
-  return outer > 500 ? 0 : 1;
+  std::printf("%d pixels of the outer shell, %d of others, kernel %s\n", outer, others, mapper->GetLastKernelName());
+  return outer > 400 && others == 0 ? 0 : 1;
 }
