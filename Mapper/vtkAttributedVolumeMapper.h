@@ -362,8 +362,10 @@ public:
    * Renders the volume as seen by the renderer's active camera and lights into `output`, an
    * image of width x height pixels, without OpenGL. Pixel (i, j) is the ray through that pixel's
    * centre at aspect width/height. Point arrays: "Color" (RGBA unsigned char), "Position" (world
-   * xyz of the visible surface, double), "Normal" (world unit normal, float, turned toward the
-   * viewer: surfaces are lit from both sides), "Label" (label of the hit object, int, 0 = none)
+   * xyz of the visible surface, double), "Normal" (world unit normal, float: the surface's
+   * outward normal, which faces the viewer up to about 15 degrees beyond the silhouette at a
+   * grazing ray; the classical render modes' normals face the viewer; surfaces are lit from both
+   * sides), "Label" (label of the hit object, int, 0 = none)
    * and "Depth" (window depth in [0, 1], float, 1 = none).
    * Returns 1 on success; 0 on error (reported with vtkErrorMacro; output then empty) or when
    * the frame was aborted (SetAbortExecute from a ProgressEvent observer; output empty, no

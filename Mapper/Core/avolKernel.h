@@ -326,8 +326,11 @@ inline vec3 Shade(const RayCaster& rc, const RayCaster::Object& o, const vec3& c
   return glm::clamp(c, vec3(0.f), vec3(1.f));
 }
 
-/// World normal from an index-space gradient, facing the viewer; false if the gradient
-/// vanishes (or is not finite).
+/// How far (the cosine to the viewing ray) a surface's outward normal may point away from the
+/// viewer and be reported as it is: sin 15 degrees, a few times the normals' error at a grazing
+/// ray. Beyond it the gradient does not describe the crossing (Reclassifier::Surface).
+constexpr double kGrazing = 0.2588;
+
 /// LocateSurface's answer for a surface of an RGB-ellipsoid object (its normal comes from the
 /// colour field, not from a gray volume or a label indicator).
 constexpr int kColorVolume = -2;
@@ -359,7 +362,9 @@ inline float FlatBound(const float* v, int n, float global)
   return local < global ? local : global;
 }
 
-inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const dvec3& viewDir, vec3& n)
+/// The world unit direction of an index-space gradient (through the normal matrix); false if
+/// the gradient is flat (length <= `flat`) or not finite.
+inline bool WorldDirection(const RayCaster& rc, const vec3& grad, float flat, dvec3& u)
 {
   if (!(glm::length(grad) > flat))
   {
@@ -371,7 +376,30 @@ inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const
   {
     return false;
   }
-  dvec3 u = w / len;
+  u = w / len;
+  return true;
+}
+
+/// WorldDirection's unit normal, as it is (`outward`: the caller oriented the gradient) or
+/// turned toward the viewer (the classical kernels, which know no orientation).
+inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, vec3& outward)
+{
+  dvec3 u;
+  if (!WorldDirection(rc, grad, flat, u))
+  {
+    return false;
+  }
+  outward = vec3(u);
+  return true;
+}
+
+inline bool WorldNormal(const RayCaster& rc, const vec3& grad, float flat, const dvec3& viewDir, vec3& n)
+{
+  dvec3 u;
+  if (!WorldDirection(rc, grad, flat, u))
+  {
+    return false;
+  }
   if (glm::dot(u, viewDir) > 0)
   {
     u = -u;
@@ -447,9 +475,11 @@ struct PixelResult
   std::int64_t Label = 0;
   float Depth = 1.f;
 
-  /// Adds a surface; returns true when the pixel is opaque (the ray may stop).
+  /// Adds a surface shaded with normal n; returns true when the pixel is opaque (the ray may
+  /// stop). `reported`: the normal the Normal array gets, if not n (the outward one where n is
+  /// turned toward the viewer for two-sided lighting).
   bool Add(const RayCaster& rc, const RayCaster::Object& o, const vec3& color, const dvec3& p,
-    const vec3& n, const Ray& ray, const float* visibility)
+    const vec3& n, const Ray& ray, const float* visibility, const vec3* reported = nullptr)
   {
     const vec3 c = Shade(rc, o, color, p, n, ray.WorldDir, visibility);
     const float a = o.Opacity * (1.f - this->Alpha);
@@ -459,7 +489,7 @@ struct PixelResult
     {
       this->Hit = true;
       this->Position = p;
-      this->Normal = n;
+      this->Normal = reported ? *reported : n;
       this->Label = o.Label;
       // Below 1, which is the background's depth, even on the far plane: a depth < 1 tells a
       // hit (the oracle relies on it).

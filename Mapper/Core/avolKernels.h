@@ -793,7 +793,7 @@ private:
     const RayCaster::Object& obj = this->Objects[o];
     const Frame& f = this->RC.F;
     dvec3 x = cur.P;
-    vec3 n;
+    vec3 n; // the surface's outward normal
     bool haveNormal = false;
     if (!prev)
     {
@@ -804,21 +804,34 @@ private:
     }
     else
     {
-      const int volume = this->LocateSurface(ray, *prev, cur, o, x, clock, st);
+      float outward = 1;
+      const int volume = this->LocateSurface(ray, *prev, cur, o, x, outward, clock, st);
       StageScope<Clock> scope(clock, StageGradient);
-      haveNormal = this->Normal(ray, x, volume, o, n);
+      haveNormal = this->Normal(x, volume, o, outward, n);
     }
     if (!haveNormal)
     {
       ++st.ZeroGradients;
       n = -vec3(ray.WorldDir);
     }
+    // The ray enters o here, so its outward normal faces the viewer, up to the gradient's
+    // error at a grazing ray: a normal up to kGrazing (about 15 degrees) beyond the silhouette is
+    // kept as it is (turned, it was 180 degrees off). One farther beyond comes from a gradient
+    // that does not describe this crossing (a thin object, a voxel-sized structure): turned.
+    const double away = glm::dot(dvec3(n), ray.WorldDir);
+    if (away > kGrazing)
+    {
+      n = -n;
+    }
+    // Lit from both sides: a normal a little beyond the silhouette is turned toward the viewer
+    // for the lighting and the shadows (the image is that of a viewer-facing normal).
+    const vec3 facing = away > 0 ? -n : n;
     const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
     const float* lit = nullptr;
     if (f.Settings.Shadows && !f.Lights.empty())
     {
       StageScope<Clock> scope(clock, StageShadows);
-      lit = this->Shadows(world, n, this->Visibility.data(), clock, st);
+      lit = this->Shadows(world, facing, this->Visibility.data(), clock, st);
     }
     StageScope<Clock> scope(clock, StageShading);
     vec3 color = obj.Color;
@@ -826,7 +839,7 @@ private:
     {
       color = this->SurfaceColor(x, n, st);
     }
-    return px.Add(this->RC, obj, color, world, n, ray, lit);
+    return px.Add(this->RC, obj, color, world, facing, ray, lit, &n);
   }
 
   /// The colour volume at the surface point shifted Settings.ColorDepth voxels underneath it
@@ -890,10 +903,11 @@ private:
   /// object if the ray leaves its range (rule 2); else the 0.5 level of o's interpolated
   /// label indicator (rule 3, and manual objects). x receives the point (index space).
   /// Returns the classification volume whose gray values define the surface, or -1 where the
-  /// label indicator does.
+  /// label indicator does; `outward` (+-1) turns that volume's gray-value gradient into o's
+  /// outward normal (o lies on the side of higher or of lower gray values).
   template <class Clock>
   int LocateSurface(const Ray& ray, Sample& prev, Sample& cur, std::uint16_t o, dvec3& x,
-    Clock& clock, Statistics& st) const
+    float& outward, Clock& clock, Statistics& st) const
   {
     (void)ray;
     const RayCaster::Object& obj = this->Objects[o];
@@ -1012,6 +1026,7 @@ private:
       st.RefinementSteps += r.Steps;
     }
     x = p0 + s * seg;
+    outward = -sign; // f grows into o: its outward normal is along -grad f = -sign grad g
     return volume;
   }
 
@@ -1124,9 +1139,11 @@ private:
     }
   }
 
-  /// Viewer-facing world normal at x: the gray-level gradient of the classifying volume, or
-  /// (manual objects, vanishing gray gradient) the gradient of o's label indicator.
-  bool Normal(const Ray& ray, const dvec3& x, int volume, std::uint16_t o, vec3& n) const
+  /// The outward world normal of o's surface at x: the gray-level gradient of the classifying
+  /// volume times `outward` (LocateSurface's), or (manual objects, vanishing gray gradient)
+  /// minus the gradient of o's label indicator, which is 1 inside; for a colour object, the
+  /// gradient of its colour field, which is below 1 inside.
+  bool Normal(const dvec3& x, int volume, std::uint16_t o, float outward, vec3& n) const
   {
     const Frame& f = this->RC.F;
     const Cell c = LocateCell(x, this->Dims);
@@ -1137,7 +1154,7 @@ private:
       glm::mat3 jacobian;
       const vec3 u = obj.ColorMetric * (this->RgbAt(c, &jacobian) - obj.ColorCentre);
       const vec3 grad = glm::transpose(jacobian) * (glm::transpose(obj.ColorMetric) * u);
-      return WorldNormal(this->RC, grad, 1e-9f, ray.WorldDir, n);
+      return WorldNormal(this->RC, grad, 1e-9f, n);
     }
     const bool cd = f.Settings.Gradient == GradientMethod::CentralDifferences;
     const bool cubic = this->Ft.BSpline || f.Settings.Gradient == GradientMethod::BSpline;
@@ -1168,7 +1185,7 @@ private:
         grad = TrilinearGradient(corner, c.Frac);
         flat = FlatBound(corner, 8, this->RC.FlatGradient[volume]);
       }
-      if (WorldNormal(this->RC, grad, flat, ray.WorldDir, n))
+      if (WorldNormal(this->RC, outward * grad, flat, n))
       {
         return true;
       }
@@ -1195,7 +1212,7 @@ private:
       }
       grad = TrilinearGradient(corner, c.Frac);
     }
-    return WorldNormal(this->RC, grad, float(kFlatGradient), ray.WorldDir, n);
+    return WorldNormal(this->RC, -grad, float(kFlatGradient), n);
   }
 };
 

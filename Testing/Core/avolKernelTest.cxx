@@ -594,6 +594,44 @@ TEST(Sphere, EmptySpaceSkippingChangesNothingButTheWork)
   EXPECT_LT(skipped.Stats.Samples, full.Stats.Samples);
 }
 
+TEST(Sphere, NormalsAreOutwardAlsoAtTheSilhouette)
+{
+  // The Normal array holds the outward normal. At a grazing ray the estimated one may point a
+  // little away from the viewer: it was turned toward the viewer then, 180 degrees off the true
+  // normal (46 of the 127 768 hits of these twelve views around the sphere). Now none is more
+  // than 30 degrees off, and the few beyond the silhouette are reported as they are.
+  SphereScene scene;
+  RayCaster rc;
+  int hits = 0, reversed = 0, beyond = 0;
+  double worst = 0;
+  for (int view = 0; view < 12; ++view)
+  {
+    const double a = glm::radians(30.0 * view + 7.0);
+    const dvec3 eye = scene.Centre + dvec3(40 * std::cos(a), 40 * std::sin(a), 12 * std::sin(3 * a));
+    Frame f = MakeFrame(scene.V, eye, scene.Centre, dvec3(0, 0, 1), scene.Radius * 1.1, scene.Radius * 1.1, 128, 128);
+    f.Objects = { Threshold(1, 100, 255) };
+    ASSERT_EQ(rc.Prepare(f), "");
+    const Image img = avol::test::Render(rc);
+    const dvec3 dir = glm::normalize(scene.Centre - eye);
+    for (std::size_t p = 0; p < img.Label.size(); ++p)
+    {
+      if (!img.Label[p])
+        continue;
+      const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+      const dvec3 n(img.Normal[3 * p], img.Normal[3 * p + 1], img.Normal[3 * p + 2]);
+      const double angle = glm::degrees(std::acos(std::min(1.0, std::max(-1.0, glm::dot(n, glm::normalize(x - scene.Centre))))));
+      worst = std::max(worst, angle);
+      reversed += angle > 90;
+      beyond += glm::dot(n, dir) > 0; // (a perspective ray's direction is within a few degrees)
+      ++hits;
+    }
+  }
+  EXPECT_GT(hits, 50000);
+  EXPECT_EQ(reversed, 0) << "of " << hits << " hits";
+  EXPECT_LT(worst, 30.0);
+  EXPECT_GT(beyond, 0) << "no grazing normal beyond the silhouette: the case is not exercised";
+}
+
 TEST(Sphere, SpecializedKernelsEqualTheReference)
 {
   SphereScene scene;

@@ -19,6 +19,7 @@
 // The randomized property test runs AVOL_STRESS_ITERATIONS iterations (default 40, a few
 // seconds); AVOL_STRESS_SEED changes its seed.
 #include "avolInterpolation.h"
+#include "avolKernel.h"
 #include "avolPhantom.h"
 #include "avolRayCaster.h"
 #include "avolRootFind.h"
@@ -592,7 +593,9 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
       const double len = glm::length(nn);
       if (!(std::fabs(len - 1.0) <= 1e-5) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): |normal| = " << len;
-      if (!(glm::dot(nn, r.Dir) <= 1e-6) && fail())
+      // The outward normal of a surface the ray enters faces the viewer, up to kGrazing beyond
+      // the silhouette (a grazing ray's gradient error).
+      if (!(glm::dot(nn, r.Dir) <= avol::detail::kGrazing + 1e-6) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): normal faces away (n.d = " << glm::dot(nn, r.Dir) << ")";
       if (!(r.T1 >= r.T0))
       {
