@@ -196,18 +196,27 @@ std::string RayCaster::Prepare(const Frame& frame)
     // a position is exact to 2.4e-7 voxel (farther, the sum origin + t dir cancels away the
     // subvoxel digits: a spacing of 1e-12 along one axis does that at any distance).
     double depth = 0, reach = 0;
+    bool atInfinity = false;
     for (int c = 0; c < 4; ++c)
     {
       const double x = c & 1 ? 1.0 : -1.0, y = c & 2 ? 1.0 : -1.0;
       const dvec3 nearP = detail::Unproject(frame.Camera.NdcToWorld, x, y, -1.0);
       const dvec3 farP = detail::Unproject(frame.Camera.NdcToWorld, x, y, 1.0);
       const double d = glm::length(farP - nearP);
-      depth = std::isfinite(d) ? std::max(depth, d) : depth; // (a ray without length is empty)
+      atInfinity |= !std::isfinite(d);
+      depth = std::isfinite(d) ? std::max(depth, d) : depth;
       const dvec3 o = dvec3(frame.WorldToIndex * glm::dvec4(nearP, 1.0));
       for (int a = 0; a < 3; ++a)
       {
         reach = std::isfinite(o[a]) ? std::max(reach, std::fabs(o[a])) : reach;
       }
+    }
+    if (atInfinity)
+    {
+      // far / near beyond about 1e17: (far + near) / (far - near) rounds to 1 in the projection
+      // matrix, whose far plane then unprojects to infinity (every ray was empty, silently).
+      return "the camera's far plane lies at infinity (its clipping range, far / near, is too wide for "
+             "double precision): narrow it, e.g. with vtkRenderer::ResetCameraClippingRange";
     }
     if (!(reach < 0x1p31))
     {

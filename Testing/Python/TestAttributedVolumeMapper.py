@@ -100,6 +100,23 @@ check(mapper.RenderToImage(ren, volume, 8, 8, image) == 0 and len(errors) == 1, 
 check(hits_before > 0 and mapper.GetLastNumberOfHits() == 0 and mapper.GetLastNumberOfRays() == 0
       and mapper.GetLastKernelName() == "", "the failed frame's statistics are empty (%d hits before)" % hits_before)
 mapper.SetBlendModeToComposite()
+# A clipping range so wide (far / near = 1e18) that the projection's far plane is at infinity
+# in double precision: an error, not an empty image.
+saved_range = cam.GetClippingRange()
+cam.ParallelProjectionOff()
+ren.ResetCameraClippingRange()
+check(mapper.RenderToImage(ren, volume, 16, 16, image) == 1, "a perspective frame")
+perspective_hits = mapper.GetLastNumberOfHits()
+errors.clear()
+cam.SetClippingRange(1e-9, 1e9)
+check(mapper.RenderToImage(ren, volume, 16, 16, image) == 0 and len(errors) == 1, "a far plane at infinity is refused")
+cam.SetClippingRange(1e-8, 1e8)  # far / near = 1e16 still renders
+check(mapper.RenderToImage(ren, volume, 16, 16, image) == 1 and perspective_hits > 0
+      and abs(mapper.GetLastNumberOfHits() - perspective_hits) <= 2,
+      "a clipping range of 1e16 renders the hits of the automatic one (%d, %d)"
+      % (mapper.GetLastNumberOfHits(), perspective_hits))
+cam.ParallelProjectionOn()
+cam.SetClippingRange(saved_range)
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1 and mapper.GetLastNumberOfHits() == hits_before
       and mapper.GetLastKernelName() != "", "composite renders again, with its statistics")
 errors.clear()
