@@ -22,9 +22,9 @@
  * as its own vtkImageData on the same grid on port 1 (SetLabelMapConnection). Arrays are read in
  * place for gray types unsigned char, short, unsigned short and float and label types unsigned
  * char, unsigned short, short and int; other types are converted once per data change. A NaN
- * gray value belongs to no object; so does a point whose interpolation meets +Inf and -Inf, or
- * lies among +Inf voxels only (inf - inf is NaN): a block of infinite values is not drawn, a
- * large finite marker value is.
+ * gray value belongs to no object. Interpolation that meets an infinite gray value mostly gives
+ * NaN (inf - inf), so a region of infinite values is in effect not drawn: mark one with a large
+ * finite value instead.
  *
  * The image is drawn into the render window with a depth per pixel, so opaque geometry and the
  * volume hide each other correctly; rays stop at geometry already in the depth buffer (that of
