@@ -275,7 +275,8 @@ public:
    * its last frame only; give each renderer a mapper of its own to pick in both).
    * Consistent with what was drawn, clipping and transparency included (the front-most
    * surface that contributed to the pixel). The subvoxel surface point and its normal (world
-   * coordinates) and the object's name are kept for GetPicked*.
+   * coordinates; the outward one, as in RenderToImage's Normal array) and the object's name are
+   * kept for GetPicked*.
    */
   int Pick(vtkRenderer* ren, double displayX, double displayY);
   int GetPickedLabel() const { return this->PickedLabel; }
