@@ -1352,6 +1352,7 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
 int vtkAttributedVolumeMapper::RenderToImage(
   vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output)
 {
+  this->Impl->StartFrame(this);
   if (!output)
   {
     vtkErrorMacro("RenderToImage needs an output image.");
@@ -1410,7 +1411,6 @@ int vtkAttributedVolumeMapper::RenderToImage(
     vtkErrorMacro("RenderToImage: out of memory for the arrays of a " << width << " x " << height << " image.");
     return 0;
   }
-  this->Impl->StartFrame(this);
   avol::Frame frame;
   const std::string err = OrOutOfMemory(
     [&] { return FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame); });

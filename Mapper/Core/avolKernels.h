@@ -818,10 +818,11 @@ private:
     // error at a grazing ray: a normal up to kGrazing (about 15 degrees) beyond the silhouette is
     // kept as it is (turned, it was 180 degrees off). One farther beyond comes from a gradient
     // that does not describe this crossing (a thin object, a voxel-sized structure): turned.
-    const double away = glm::dot(dvec3(n), ray.WorldDir);
+    double away = glm::dot(dvec3(n), ray.WorldDir);
     if (away > kGrazing)
     {
       n = -n;
+      away = -away;
     }
     // Lit from both sides: a normal a little beyond the silhouette is turned toward the viewer
     // for the lighting and the shadows (the image is that of a viewer-facing normal).

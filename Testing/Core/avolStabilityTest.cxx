@@ -3,9 +3,11 @@
 // Every render goes through CheckImage(), which asserts what must hold for ANY input:
 //  - no NaN/Inf in Position, Normal, Depth; Depth in [0, 1];
 //  - a pixel without a hit has Position = Normal = 0, Depth = 1 and the background colour;
-//  - a hit has a drawn label of the table, a unit normal (| |n| - 1 | <= 1e-5) facing the viewer
-//    (n . d <= 1e-6), lies on its pixel's ray inside the ray's interval [T0, T1], and its depth is
-//    the window depth of its position;
+//  - a hit has a drawn label of the table, a unit normal (| |n| - 1 | <= 1e-5), the outward one,
+//    facing the viewer up to a grazing ray's error (n . d <= kGrazing), lies on its pixel's ray
+//    inside the ray's interval [T0, T1], and its depth is the window depth of its position;
+//  - an opaque object's pixel is shaded with that normal, turned toward the viewer (two-sided
+//    lighting; without shadows and a colour volume);
 //  - loops are bounded: Samples <= sum over rays of (min(floor(T1/dt) - ceil(T0/dt), 2^24) + 3)
 //    (voxel DDA: dims_x + dims_y + dims_z + 3 per ray), and RefinementSteps <= Hits x the bound of
 //    the locator (bisection: min(MaxRefinementSteps, ceil(log2(segment / 1e-7)) + 1), its bracket
@@ -597,6 +599,35 @@ Summary CheckImage(const RayCaster& rc, const Image& img, const Expect& e = Expe
       // the silhouette (a grazing ray's gradient error).
       if (!(glm::dot(nn, r.Dir) <= avol::detail::kGrazing + 1e-6) && fail())
         ADD_FAILURE() << "pixel (" << i << ", " << j << "): normal faces away (n.d = " << glm::dot(nn, r.Dir) << ")";
+      // Lit from both sides with the reported normal: a pixel whose first surface is opaque shows
+      // that surface alone, shaded with the normal turned toward the viewer (a turned normal was
+      // once turned back: ambient light only). Not with shadows or a colour volume, which
+      // change the light and the colour.
+      if (!s.Shadows && !f.ColorData && std::fabs(glm::dot(nn, r.Dir)) > 1e-6)
+      {
+        const RayCaster::Object* obj = nullptr;
+        int owners = 0;
+        for (const RayCaster::Object& o : rc.Objects)
+        {
+          if (o.Drawn && o.Label == label)
+          {
+            obj = &o;
+            ++owners;
+          }
+        }
+        if (owners == 1 && obj->Opacity >= 1.f)
+        {
+          const vec3 facing = glm::dot(nn, r.Dir) > 0 ? -vec3(nn) : vec3(nn);
+          const vec3 c = avol::detail::Shade(rc, *obj, obj->Color, pos, facing, r.Dir, nullptr);
+          for (int k = 0; k < 3; ++k)
+          {
+            const int expected = avol::detail::PixelResult::Byte(c[k]), got = img.Color[4 * p + k];
+            if (std::abs(expected - got) > 1 && fail())
+              ADD_FAILURE() << "pixel (" << i << ", " << j << "): colour " << got << " in channel " << k
+                            << ", shading with its normal (n.d = " << glm::dot(nn, r.Dir) << ") gives " << expected;
+          }
+        }
+      }
       if (!(r.T1 >= r.T0))
       {
         if (fail())

@@ -7,7 +7,7 @@
 // images for 1, 2 and 8 threads.
 //
 // Every image must pass CheckImage: no NaN/Inf in Color, Position, Normal, Depth; Depth in
-// [0, 1]; a hit has a label of the table and a unit normal facing the viewer; a miss has zero
+// [0, 1]; a hit has a label of the table and a unit normal; a miss has zero
 // position and normal. Where the scene is a sphere, every hit lies within a stated distance of it.
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"

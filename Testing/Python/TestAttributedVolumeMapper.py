@@ -120,6 +120,9 @@ cam.SetClippingRange(saved_range)
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1 and mapper.GetLastNumberOfHits() == hits_before
       and mapper.GetLastKernelName() != "", "composite renders again, with its statistics")
 errors.clear()
+check(mapper.RenderToImage(ren, volume, 0, 8, image) == 0 and len(errors) == 1 and mapper.GetLastNumberOfHits() == 0
+      and mapper.GetLastKernelName() == "", "an empty image size is refused, and reports no statistics either")
+errors.clear()
 
 # The colour ellipsoid along the R, G, B axes: Python cannot pass the C++ null axes (None is
 # not 9 values), so there is an overload without them.
