@@ -62,6 +62,13 @@ bool SameClassification(const std::vector<ObjectDesc>& a, const std::vector<Obje
   return true;
 }
 
+/// A gray range's width as a scale (of the surface tolerance, of the flat-gradient bound): 1
+/// where the range is empty or not finite.
+double UsableWidth(double width)
+{
+  return width > 0 && std::isfinite(width) ? width : 1.0;
+}
+
 bool SameGrid(const int a[3], const int b[3])
 {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
@@ -298,7 +305,7 @@ std::string RayCaster::Prepare(const Frame& frame)
       {
         width = std::min(width, own);
       }
-      this->ToleranceWidths[o] = width > 0 && std::isfinite(width) ? width : 1.0;
+      this->ToleranceWidths[o] = UsableWidth(width);
     }
   }
 
@@ -331,8 +338,7 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   for (int v = 0; v < frame.NumberOfVolumes; ++v)
   {
-    const double width = frame.Gray[v].Range[1] - frame.Gray[v].Range[0];
-    this->FlatGradient[v] = float(kFlatGradient * (width > 0 && std::isfinite(width) ? width : 1.0));
+    this->FlatGradient[v] = float(kFlatGradient * UsableWidth(frame.Gray[v].Range[1] - frame.Gray[v].Range[0]));
   }
   for (std::size_t o = 0; o < this->Objects.size(); ++o)
   {
