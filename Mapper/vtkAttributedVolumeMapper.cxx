@@ -73,6 +73,7 @@ struct ArrayView
 {
   vtkDataArray* Source = nullptr;
   vtkMTimeType SourceTime = 0;
+  vtkMTimeType HolderTime = 0; // of the image holding Source
   vtkSmartPointer<vtkDataArray> Converted;
   vtkDataArray* Read = nullptr; // what the view points into: Source or Converted
   int Component = 0;
@@ -80,14 +81,21 @@ struct ArrayView
   double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
 
-  bool Update(vtkDataArray* source)
+  /// Whether `source`, held by image `holder`, may have changed since the last call. Values
+  /// written in place are announced either by the array's Modified() or, as often, by the
+  /// image's (after SetScalarComponentFromDouble, or a write through GetScalarPointer): either
+  /// counts. (An image's other changes, such as its spacing, count too: the view cannot tell.)
+  bool Update(vtkDataArray* source, vtkImageData* holder)
   {
-    if (source == this->Source && source->GetMTime() == this->SourceTime && this->Read)
+    const vtkMTimeType holderTime = holder->GetMTime();
+    if (source == this->Source && source->GetMTime() == this->SourceTime && holderTime == this->HolderTime &&
+      this->Read)
     {
       return false;
     }
     this->Source = source;
     this->SourceTime = source->GetMTime();
+    this->HolderTime = holderTime;
     this->Converted = nullptr;
     this->Read = source;
     this->Offset = 0;
@@ -637,6 +645,15 @@ std::string FrameBuilder::Arrays(
   else if (vtkInformation* info = m->GetInputArrayInformation(0))
   {
     // SetInputArrayToProcess(0, ...): by name or by attribute type, point data only.
+    const int association = info->Has(vtkDataObject::FIELD_ASSOCIATION())
+      ? info->Get(vtkDataObject::FIELD_ASSOCIATION())
+      : vtkDataObject::FIELD_ASSOCIATION_POINTS;
+    if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS &&
+      association != vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS)
+    {
+      return "input array 0 (SetInputArrayToProcess) has field association " + std::to_string(association) +
+        ": the gray values must be point data (FIELD_ASSOCIATION_POINTS)";
+    }
     if (info->Has(vtkDataObject::FIELD_NAME()))
     {
       gray = image->GetPointData()->GetArray(info->Get(vtkDataObject::FIELD_NAME()));
@@ -685,6 +702,7 @@ std::string FrameBuilder::Arrays(
   changed = false;
   // The classification volumes 1.. (paper §2.5.1): arrays of the input, or images on ports 2..
   vtkDataArray* volumes[avol::Frame::MaxVolumes] = { gray };
+  vtkImageData* holders[avol::Frame::MaxVolumes] = { image }; // the images holding them
   const int numberOfVolumes = m->GetNumberOfClassificationVolumes();
   for (int v = 1; v < numberOfVolumes; ++v)
   {
@@ -706,6 +724,7 @@ std::string FrameBuilder::Arrays(
       }
     }
     const char* name = m->GetClassificationArrayName(v);
+    holders[v] = source;
     volumes[v] = name ? source->GetPointData()->GetArray(name)
                       : (source != image ? source->GetPointData()->GetScalars() : nullptr);
     if (!volumes[v])
@@ -733,7 +752,7 @@ std::string FrameBuilder::Arrays(
     {
       view = ArrayView();
     }
-    if (view.Update(volumes[v]))
+    if (view.Update(volumes[v], holders[v]))
     {
       changed = true;
       avol::ScalarType t;
@@ -751,7 +770,7 @@ std::string FrameBuilder::Arrays(
     changed |= this->Impl.Gray[v].Source != nullptr;
     this->Impl.Gray[v] = ArrayView();
   }
-  if (this->Impl.Labels.Update(labels))
+  if (this->Impl.Labels.Update(labels, li))
   {
     changed = true;
     avol::LabelType t;
@@ -866,9 +885,11 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
   vtkCollectionSimpleIterator it;
   lights->InitTraversal(it);
   int index = -1; // in the renderer's collection
+  bool switchedOn = false; // a light of intensity 0 is on: the renderer creates no headlight
   while (vtkLight* l = lights->GetNextLight(it))
   {
     ++index;
+    switchedOn |= l->GetSwitch() != 0;
     if (!l->GetSwitch() || l->GetIntensity() <= 0)
     {
       continue;
@@ -908,9 +929,10 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     }
     frame.Lights.push_back(d);
   }
-  if (frame.Lights.empty() && ren->GetAutomaticLightCreation())
+  if (!switchedOn && ren->GetAutomaticLightCreation())
   {
-    // The renderer creates its headlight on its first render; the headless path may come first.
+    // The renderer creates its headlight on its first render when no light is on
+    // (vtkOpenGLRenderer::UpdateLights); the headless path may come first.
     vtkCamera* cam = ren->GetActiveCamera();
     avol::LightDesc d;
     double p[3], f[3];
@@ -1482,6 +1504,13 @@ int vtkAttributedVolumeMapper::RenderToImage(
 
 void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 {
+  if (!ren || !vol)
+  {
+    this->Impl->StartFrame(this);
+    this->Impl->DrawnFor = nullptr;
+    vtkErrorMacro("Cannot render: a renderer and a volume are required.");
+    return;
+  }
   int vw, vh, vx, vy;
   ren->GetTiledSizeAndOrigin(&vw, &vh, &vx, &vy);
   if (vw < 1 || vh < 1)

@@ -153,6 +153,13 @@ def renderer_with(*lights):
 
 
 automatic = colors(renderer_with())  # the mapper's own headlight at the camera
+# A light that is on with intensity 0 is a light (VTK's renderer then creates no headlight):
+# ambient light only, as with a light too faint to count; it used to be the full headlight.
+dark, faint = vtkLight(), vtkLight()
+dark.SetIntensity(0)
+faint.SetIntensity(1e-30)
+check(colors(renderer_with(dark)) == colors(renderer_with(faint)) != automatic,
+      "a light of intensity 0 leaves ambient light only")
 headlight = vtkLight()
 headlight.SetLightTypeToHeadlight()  # at vtkLight's default (0, 0, 1) until it follows
 check(colors(renderer_with(headlight)) == automatic, "a headlight is at the camera")
@@ -212,6 +219,15 @@ check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLast
 picky.SetScalarModeToUseCellData()
 check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 1,
       "cell data refused with an error")
+# So is cell data asked for by SetInputArrayToProcess (the point array of that name was drawn).
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+picky.SetScalarModeToDefault()
+picky.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "Zero")
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 2,
+      "input array 0 of the cells refused with an error")
+picky.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "Zero")
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLastNumberOfHits() == 0,
+      "input array 0 of the points: the all-zero array")
 
 # Very anisotropic voxels (1 x 1 x 1e-4) seen from inside: the automatic sample distance stays
 # above what a ray may take along the volume (it fell to voxel / 32 and the frame was refused).
@@ -286,6 +302,44 @@ cut.SetTransform(general)
 errors.clear()
 check(mapper.RenderToImage(ren, volume, 8, 8, out) == 0 and len(errors) == 1, "a non-linear plane transform is refused")
 mapper.RemoveAllClippingPlanes()
+
+# Values written in place and announced by the image's Modified() (SetScalarComponentFromDouble
+# does not touch the array's MTime) are drawn as a new mapper draws them. The mapper kept the
+# empty-space skipping of the old values: what appeared where nothing had been was not drawn.
+edited = vtkImageData()
+edited.DeepCopy(src.GetOutput())
+edited_table = vtkAttributedObjectTable()
+edited_table.DeepCopy(table)
+edited_table.SetObject(0, "background above 150", 150, 255, 0.5, 0.5, 1.0)  # none at first
+edited_mapper, edited_volume = mapper_of(edited)
+edited_mapper.SetObjectTable(edited_table)
+before, after, fresh = vtkImageData(), vtkImageData(), vtkImageData()
+check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, before) == 1, "the copy renders")
+builds = edited_mapper.GetNumberOfDataBuilds()
+check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, before) == 1
+      and edited_mapper.GetNumberOfDataBuilds() == builds, "an unchanged image is not rebuilt")
+hits_before_edit = edited_mapper.GetLastNumberOfHits()
+dims = edited.GetDimensions()
+for z in range(dims[2]):
+    for y in range(dims[1]):
+        for x in range(dims[0] // 2):
+            edited.SetScalarComponentFromDouble(x, y, z, 0, 200.0)  # a bright background half
+edited.Modified()
+check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, after) == 1, "the edited image renders")
+new_mapper, new_volume = mapper_of(edited)
+new_mapper.SetObjectTable(edited_table)
+check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "a new mapper renders it")
+color_of = lambda im: [im.GetPointData().GetArray("Color").GetValue(i)
+                       for i in range(im.GetPointData().GetArray("Color").GetNumberOfValues())]
+check(color_of(after) == color_of(fresh) != color_of(before)
+      and edited_mapper.GetLastNumberOfHits() != hits_before_edit,
+      "the in-place edit is drawn (%d hits, %d before, a new mapper %d)"
+      % (edited_mapper.GetLastNumberOfHits(), hits_before_edit, new_mapper.GetLastNumberOfHits()))
+
+# Render with no renderer: an error, not a crash (vtkVolume always passes one).
+errors.clear()
+mapper.Render(None, volume)
+check(len(errors) == 1, "Render without a renderer is refused")
 
 if failures:
     print("%d failure(s)" % len(failures))
