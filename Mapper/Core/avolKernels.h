@@ -268,13 +268,15 @@ private:
     return InRange(obj, this->GrayOf(s, this->VolumeOf(obj), clock, st));
   }
 
-  /// Reclassification (paper §2.2, with the overlap rules of §2.3): the distinct objects of the
-  /// neighbourhood whose classification condition holds at the sample. One: that object. Several:
-  /// the one whose range the ray just entered, if unique (rule 1); otherwise the one with the
-  /// largest interpolated label indicator (rule 3, §2.5; ties to the lower object index).
-  /// `prev` is the previous sample, or null at the start of a ray.
+  /// Reclassification (paper §2.2): the distinct objects of the neighbourhood whose
+  /// classification condition holds at the sample. One: that object. Several (the counter is 2
+  /// or more): the one with the largest interpolated label indicator (§2.5; ties to the lower
+  /// object index). Which threshold then bounds the surface is LocateSurface's (the overlap
+  /// rules of §2.3). The class depends on this sample alone: taking, among several, the one whose
+  /// range the ray had just entered made the next sample's indicator hand the ray back to the
+  /// object it left, and the entered one began again (a transparent one composited twice).
   template <class Clock>
-  std::uint16_t Classify(Sample& s, Sample* prev, Clock& clock, Statistics& st) const
+  std::uint16_t Classify(Sample& s, Clock& clock, Statistics& st) const
   {
     if (!s.AnyObject)
     {
@@ -317,22 +319,6 @@ private:
       return count ? candidates[0] : 0;
     }
     ++st.AmbiguousSamples;
-    if (prev)
-    {
-      int entered = -1, enteredCount = 0;
-      for (int k = 0; k < count; ++k)
-      {
-        if (!this->Inside(*prev, candidates[k], clock, st))
-        {
-          entered = k;
-          ++enteredCount;
-        }
-      }
-      if (enteredCount == 1)
-      {
-        return candidates[entered];
-      }
-    }
     st.AttributeInterpolations += count;
     std::uint16_t best = candidates[0];
     float bestValue = Indicator(s, best);
@@ -508,7 +494,7 @@ private:
       {
         StageScope<Clock> scope(clock, StageAttributes);
         this->Locate(*cur, p, c, uniform);
-        o = cur->Class = this->Classify(*cur, prev, clock, st);
+        o = cur->Class = this->Classify(*cur, clock, st);
       }
       if (o && this->Objects[o].Drawn && (!prev || prev->Class != o))
       {
@@ -750,14 +736,13 @@ private:
     }
   }
 
-  /// After a skip, re-creates samples j-2 and j-1 exactly as an unskipped march has them
-  /// (classification of j-1 depends on the gray values of j-2; nothing older matters).
+  /// After a skip, re-creates sample j-1 exactly as an unskipped march has it (a sample's
+  /// class depends on that sample alone; the surface between j-1 and j needs its values).
   template <class Clock>
   Sample* WarmUp(const Ray& ray, const Segment& seg, std::int64_t j, std::int64_t k0,
     std::int64_t jEnd, Sample& a, Sample& b, Sample*& cur, Clock& clock, Statistics& st) const
   {
     StageScope<Clock> scope(clock, StageAttributes);
-    Sample* older = nullptr;
     Sample* p1 = &a;
     cur = &b;
     const dvec3 q = ray.Origin + this->SampleT(j - 1, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
@@ -766,20 +751,13 @@ private:
     MacroCellOf(qc, qcell);
     if (this->Fine && !this->Classifiable(qcell, qc))
     {
-      // Sample j-1 is class 0 whatever j-2 was: no need to re-create j-2.
-      Defer(*p1, q, qc.Base);
+      Defer(*p1, q, qc.Base); // class 0
       return p1;
     }
     // Located as the march locates its samples (LocateCellInside: on a single-sample axis
     // the fraction is the clamped coordinate, which a B-spline value depends on by a rounding).
-    if (j - 2 >= -1)
-    {
-      const dvec3 q2 = ray.Origin + this->SampleT(j - 2, k0, seg.T0, jEnd, seg.T1) * ray.Dir;
-      this->Locate(b, q2, LocateCellInside(q2, this->CellHi));
-      older = &b;
-    }
     this->Locate(*p1, q, qc);
-    p1->Class = this->Classify(*p1, older, clock, st);
+    p1->Class = this->Classify(*p1, clock, st);
     return p1;
   }
 

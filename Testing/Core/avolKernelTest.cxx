@@ -400,18 +400,60 @@ TEST(Reclassify, GapLeavesUnclassifiedSpaceBetweenTwoSurfaces)
   EXPECT_NEAR(first.Normal.x, -1.f, 1e-6f);
 }
 
-TEST(Reclassify, OverlapRuleOneTakesTheObjectWhoseRangeIsEntered)
+TEST(Reclassify, OverlapRuleOneLocatesTheSurfaceOnTheEnteredRange)
 {
-  // Object 1 [0, 200] (hidden) and object 2 [50, 200] overlap; labels 1 up to x = 5, 2 from
-  // x = 6. At x = 5 both labels are in the neighbourhood and both ranges hold g = 50 (counter
-  // 2); only object 2's range was just entered (g = 45 at the sample before), so it is taken,
-  // and its surface is its threshold g = 50 at x = 5.
+  // Object 1 [0, 200] (hidden) up to x = 5 and object 2 [56, 200] from x = 6 overlap; g = 10 x.
+  // Where both labels are around and both ranges hold g, the label indicator classifies (§2.2):
+  // object 2 from x = 5.5 on. At the first sample of object 2 the sample before lies outside
+  // its range (g < 56) wherever the samples fall: its surface is its threshold, x = 5.6 (rule 1).
   const Volume<float> v = Ramp(10, [](int i) { return i <= 5 ? 1 : 2; });
-  std::vector<ObjectDesc> objs = { Threshold(1, 0, 200), Threshold(2, 50, 200) };
+  std::vector<ObjectDesc> objs = { Threshold(1, 0, 200), Threshold(2, 56, 200) };
   objs[0].Visible = false;
-  const AxisHit h = CastAlongX(v, objs);
-  EXPECT_EQ(h.Label, 2);
-  EXPECT_NEAR(h.X, 5.0, 1e-5);
+  for (const double dt : { 0.5, 0.2, 0.1, 0.03 })
+  {
+    const AxisHit h = CastAlongX(v, objs, SurfaceLocator::Bisection, dt);
+    EXPECT_EQ(h.Label, 2);
+    EXPECT_NEAR(h.X, 5.6, 1e-5) << "sample distance " << dt;
+  }
+  // With its range entered before its labels (object 2 from g = 50), no threshold separates the
+  // two: the boundary is the indicator's 0.5 level, x = 5.5 (rule 3).
+  objs[1].Lower = 50;
+  for (const double dt : { 0.5, 0.2, 0.1, 0.03 })
+  {
+    const AxisHit h = CastAlongX(v, objs, SurfaceLocator::Bisection, dt);
+    EXPECT_EQ(h.Label, 2);
+    EXPECT_NEAR(h.X, 5.5, 1e-5) << "sample distance " << dt;
+  }
+}
+
+TEST(Reclassify, AnObjectWhoseRangeIsEnteredBeforeItsLabelsStartsOnce)
+{
+  // Object 1 [40, 200] (hidden) up to x = 10 and object 2 [100, 255] (half transparent) from
+  // x = 11; g = 100 + 10 (x - 10.1): object 2's range is entered at x = 10.1, before its label
+  // indicator reaches 0.5 at x = 10.5. Samples in between hold both labels and both ranges.
+  // The class taken there by the range the ray had just entered was handed back to object 1 by
+  // the next sample's indicator, and object 2 began again at 10.5 (at sample distances below
+  // the gap): two surfaces, composited twice (alpha 0.75 instead of 0.5). Now one, at 10.5.
+  Volume<float> v(20, 6, 6);
+  v.Fill([](double i, double, double) { return 100 + 10 * (i - 10.1); },
+    [](int i, int, int) { return i <= 10 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 40, 200), Threshold(2, 100, 255) };
+  objs[0].Visible = false;
+  objs[1].Opacity = 0.5;
+  for (const double dt : { 0.5, 0.2, 0.1, 0.05 })
+  {
+    Frame f = MakeFrame(v, dvec3(-5, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
+    f.Objects = objs;
+    f.Settings.SampleDistance = dt;
+    f.Settings.Tolerance = 1e-8;
+    RayCaster rc;
+    ASSERT_EQ(rc.Prepare(f), "");
+    const Image img = avol::test::Render(rc);
+    EXPECT_EQ(img.Stats.Hits, 1u) << "sample distance " << dt;
+    EXPECT_EQ(img.Color[3], 128) << "sample distance " << dt;
+    EXPECT_EQ(img.Label[0], 2);
+    EXPECT_NEAR(img.Position[0], 10.5, 1e-5) << "sample distance " << dt; // rule 3
+  }
 }
 
 TEST(Reclassify, ManualObjectsUseTheLabelIndicator)
