@@ -67,6 +67,25 @@ avol::dmat4 ToGlm(vtkMatrix4x4* m)
   return g;
 }
 
+/// The range of component 0 of an array (finite values only, or all), from its values, not
+/// from VTK's range cache: that holds while the array's MTime does, and values written in place
+/// and announced by the image's Modified() leave it stale (a label beyond the cached range was
+/// read outside the label lookup). An alias of the same buffer has no cache; the user's array
+/// and its cache are left as they are. Once per change of the array.
+void RangeOf(vtkDataArray* a, bool finite, double r[2])
+{
+  vtkSmartPointer<vtkDataArray> alias = vtkSmartPointer<vtkDataArray>::Take(a->NewInstance());
+  alias->ShallowCopy(a);
+  if (finite)
+  {
+    alias->GetFiniteRange(r, 0);
+  }
+  else
+  {
+    alias->GetRange(r, 0);
+  }
+}
+
 /// An array as the core reads it: in place when its type and layout allow, else converted
 /// (once per change of the source array).
 struct ArrayView
@@ -80,6 +99,20 @@ struct ArrayView
   double Offset = 0;               // gray values: Read = (Source - Offset) x Scale
   double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
+  double ReadRange[2] = { 0, 0 };  // of Read (finite values for gray values), set by SetReadRange
+
+  /// Read's range, once per change: Source's (`sourceRange`, RangeOf) when read in place,
+  /// else the converted copy's.
+  void SetReadRange(bool finite, const double sourceRange[2])
+  {
+    if (this->Read == this->Source)
+    {
+      this->ReadRange[0] = sourceRange[0];
+      this->ReadRange[1] = sourceRange[1];
+      return;
+    }
+    RangeOf(this->Read, finite, this->ReadRange);
+  }
 
   /// Whether `source`, held by image `holder`, may have changed since the last call. Values
   /// written in place are announced either by the array's Modified() or, as often, by the
@@ -176,12 +209,10 @@ struct ArrayView
 /// float values lose their digits to underflow: 1e-300 becomes 0) to one in [1, 2) (or, for
 /// the smallest doubles, as far as a double scale reaches). The objects' ranges are mapped with
 /// them (ArrayView::ToRead): the classification does not change.
-void GrayTransformFor(vtkDataArray* gray, double& offset, double& scale)
+void GrayTransformFor(vtkDataArray* gray, const double r[2], double& offset, double& scale)
 {
   offset = 0;
   scale = 1;
-  double r[2];
-  gray->GetFiniteRange(r, 0);
   // Floats, and integers up to 2^24, are exact in a float: those need no offset (it would
   // change the rounding of interpolated values, and the image, for nothing).
   const int type = gray->GetDataType();
@@ -756,13 +787,15 @@ std::string FrameBuilder::Arrays(
     {
       changed = true;
       avol::ScalarType t;
-      double offset, scale;
-      GrayTransformFor(volumes[v], offset, scale);
+      double offset, scale, sourceRange[2];
+      RangeOf(volumes[v], true, sourceRange);
+      GrayTransformFor(volumes[v], sourceRange, offset, scale);
       if (!sameType || !InPlaceGray(volumes[v]->GetDataType(), t) || !volumes[v]->HasStandardMemoryLayout() ||
         scale != 1 || offset != 0)
       {
         view.ConvertTo(VTK_FLOAT, scale, offset);
       }
+      view.SetReadRange(true, sourceRange);
     }
   }
   for (int v = numberOfVolumes; v < avol::Frame::MaxVolumes; ++v)
@@ -775,7 +808,7 @@ std::string FrameBuilder::Arrays(
     changed = true;
     avol::LabelType t;
     double r[2];
-    labels->GetRange(r, 0);
+    RangeOf(labels, false, r);
     if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
     {
       // The Label image reports labels as 32-bit integers.
@@ -795,17 +828,16 @@ std::string FrameBuilder::Arrays(
     {
       this->Impl.Labels.ConvertTo(VTK_INT);
     }
+    this->Impl.Labels.SetReadRange(false, r);
   }
 
-  double range[2];
   for (int v = 0; v < numberOfVolumes; ++v)
   {
     avol::VolumeView& gv = frame.Gray[v];
     InPlaceGray(this->Impl.Gray[v].Read->GetDataType(), gv.Type);
     SetView(this->Impl.Gray[v], dims, gv.Data, gv.Dims, gv.Inc);
-    this->Impl.Gray[v].Read->GetFiniteRange(range, 0);
-    gv.Range[0] = range[0];
-    gv.Range[1] = range[1];
+    gv.Range[0] = this->Impl.Gray[v].ReadRange[0];
+    gv.Range[1] = this->Impl.Gray[v].ReadRange[1];
   }
   frame.NumberOfVolumes = numberOfVolumes;
 
@@ -835,9 +867,8 @@ std::string FrameBuilder::Arrays(
   avol::LabelView& lv = frame.Labels;
   InPlaceLabel(this->Impl.Labels.Read->GetDataType(), lv.Type);
   SetView(this->Impl.Labels, dims, lv.Data, lv.Dims, lv.Inc);
-  this->Impl.Labels.Read->GetRange(range, 0);
-  lv.Range[0] = std::int64_t(range[0]);
-  lv.Range[1] = std::int64_t(range[1]);
+  lv.Range[0] = std::int64_t(this->Impl.Labels.ReadRange[0]);
+  lv.Range[1] = std::int64_t(this->Impl.Labels.ReadRange[1]);
   return std::string();
 }
 

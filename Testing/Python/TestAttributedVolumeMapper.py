@@ -336,6 +336,22 @@ check(color_of(after) == color_of(fresh) != color_of(before)
       "the in-place edit is drawn (%d hits, %d before, a new mapper %d)"
       % (edited_mapper.GetLastNumberOfHits(), hits_before_edit, new_mapper.GetLastNumberOfHits()))
 
+# So are labels written in place (SetValue leaves the array's MTime, and VTK's cached range of
+# it, as they were): a label beyond the old range was read outside the label lookup (not drawn,
+# or a crash for a large one).
+edited_labels = edited.GetPointData().GetArray("Labels")
+edited_table.SetObject(9, "relabelled sphere", 100, 255, 0.2, 0.9, 0.2)
+edited_table.SetVisibility(0, False)  # the bright background half hid the sphere
+for t in range(edited_labels.GetNumberOfTuples()):
+    if edited_labels.GetValue(t) == 1:
+        edited_labels.SetValue(t, 9)
+edited.Modified()
+check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, after) == 1, "the relabelled image renders")
+check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "so does a new mapper, after the change")
+relabelled = [after.GetPointData().GetArray("Label").GetValue(i) for i in range(32 * 24)]
+check(9 in relabelled and color_of(after) == color_of(fresh),
+      "labels written in place are drawn (labels %s)" % sorted(set(relabelled)))
+
 # Render with no renderer: an error, not a crash (vtkVolume always passes one).
 errors.clear()
 mapper.Render(None, volume)
