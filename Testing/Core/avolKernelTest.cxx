@@ -426,31 +426,6 @@ TEST(Reclassify, OverlapRuleOneLocatesTheSurfaceOnTheEnteredRange)
   }
 }
 
-/// The scene of the next two tests: object 1 [40, 200] (hidden) up to x = 10, object 2
-/// [100, 255] from x = 11, g = 100 + 10 (x - 10.1).
-Volume<float> RangeBeforeLabels(std::vector<ObjectDesc>& objs)
-{
-  Volume<float> v(20, 6, 6);
-  v.Fill([](double i, double, double) { return 100 + 10 * (i - 10.1); },
-    [](int i, int, int) { return i <= 10 ? 1 : 2; });
-  objs = { Threshold(1, 40, 200), Threshold(2, 100, 255) };
-  objs[0].Visible = false;
-  return v;
-}
-
-/// The image of one ray along +x from x = eye (the sample lattice starts there).
-Image OneRayAlongX(const Volume<float>& v, const std::vector<ObjectDesc>& objs, double dt, double tolerance,
-  double eye = -5)
-{
-  Frame f = MakeFrame(v, dvec3(eye, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
-  f.Objects = objs;
-  f.Settings.SampleDistance = dt;
-  f.Settings.Tolerance = tolerance;
-  RayCaster rc;
-  EXPECT_EQ(rc.Prepare(f), "");
-  return avol::test::Render(rc);
-}
-
 TEST(Reclassify, AnObjectWhoseRangeIsEnteredBeforeItsLabelsStartsOnce)
 {
   // Object 1 [40, 200] (hidden) up to x = 10 and object 2 [100, 255] (half transparent) from
@@ -459,12 +434,21 @@ TEST(Reclassify, AnObjectWhoseRangeIsEnteredBeforeItsLabelsStartsOnce)
   // The class taken there by the range the ray had just entered was handed back to object 1 by
   // the next sample's indicator, and object 2 began again at 10.5 (at sample distances below
   // the gap): two surfaces, composited twice (alpha 0.75 instead of 0.5). Now one, at 10.5.
-  std::vector<ObjectDesc> objs;
-  const Volume<float> v = RangeBeforeLabels(objs);
+  Volume<float> v(20, 6, 6);
+  v.Fill([](double i, double, double) { return 100 + 10 * (i - 10.1); },
+    [](int i, int, int) { return i <= 10 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 40, 200), Threshold(2, 100, 255) };
+  objs[0].Visible = false;
   objs[1].Opacity = 0.5;
   for (const double dt : { 0.5, 0.2, 0.1, 0.05 })
   {
-    const Image img = OneRayAlongX(v, objs, dt, 1e-8);
+    Frame f = MakeFrame(v, dvec3(-5, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
+    f.Objects = objs;
+    f.Settings.SampleDistance = dt;
+    f.Settings.Tolerance = 1e-8;
+    RayCaster rc;
+    ASSERT_EQ(rc.Prepare(f), "");
+    const Image img = avol::test::Render(rc);
     EXPECT_EQ(img.Stats.Hits, 1u) << "sample distance " << dt;
     EXPECT_EQ(img.Color[3], 128) << "sample distance " << dt;
     EXPECT_EQ(img.Label[0], 2);
@@ -478,14 +462,23 @@ TEST(Reclassify, AThresholdInsideAHiddenObjectDoesNotMoveWithTheSamplePhase)
   // whose indicator holds the samples up to x = 10.5: the surface of object 2 is there for
   // every phase of the samples. (It was at the threshold, 10.1, when no sample fell between
   // 10.1 and 10.5, else at 10.5.)
-  std::vector<ObjectDesc> objs;
-  const Volume<float> v = RangeBeforeLabels(objs);
+  Volume<float> v(20, 6, 6);
+  v.Fill([](double i, double, double) { return 100 + 10 * (i - 10.1); },
+    [](int i, int, int) { return i <= 10 ? 1 : 2; });
+  std::vector<ObjectDesc> objs = { Threshold(1, 40, 200), Threshold(2, 100, 255) };
+  objs[0].Visible = false;
   for (const double dt : { 0.5, 0.37 })
   {
     for (int k = 0; k < 10; ++k)
     {
-      const double eye = -5 + 0.1 * k * dt;
-      const Image img = OneRayAlongX(v, objs, dt, 1e-4, eye); // a bracket of 1e-4 voxel
+      const double eye = -5 + 0.1 * k * dt; // the lattice starts at the eye
+      Frame f = MakeFrame(v, dvec3(eye, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
+      f.Objects = objs;
+      f.Settings.SampleDistance = dt;
+      f.Settings.Tolerance = 1e-4; // a bracket of 1e-4 voxel, or the steps' end
+      RayCaster rc;
+      ASSERT_EQ(rc.Prepare(f), "");
+      const Image img = avol::test::Render(rc);
       ASSERT_EQ(img.Label[0], 2);
       EXPECT_NEAR(img.Position[0], 10.5, 1e-4) << "sample distance " << dt << ", eye at x = " << eye;
       EXPECT_NEAR(img.Normal[0], -1.f, 1e-5f); // the labels' boundary: the indicator's normal
