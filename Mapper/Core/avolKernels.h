@@ -900,7 +900,6 @@ private:
     int volume = -1;
     float threshold = 0, sign = 1; // f = sign * (g - threshold), >= 0 on o's side
     float tolerance = 0;           // of the object whose threshold it is
-    std::uint16_t rootOwner = 0;   // that object when it is not o (rule 2: the previous one)
     if (!(this->Ft.HasManual && obj.Manual))
     {
       const int v = this->VolumeOf(obj);
@@ -925,7 +924,6 @@ private:
         threshold = g1 < pobj.Lower ? pobj.Lower : pobj.Upper;
         sign = g1 < pobj.Lower ? -1.f : 1.f;
         tolerance = pobj.Tolerance;
-        rootOwner = po;
       }
     }
     const dvec3 p0 = prev.P, seg = cur.P - prev.P;
@@ -974,7 +972,6 @@ private:
     // exactly 0.5 that lost the tie there).
     StageScope<Clock> scope(clock, StageSurface);
     double s = 1;
-    int steps = 0; // refinement steps taken (MaxRefinementSteps in all)
     const bool bracket = f0 <= 0 && f1 >= 0 && f1 > f0;
     if (!bracket)
     {
@@ -1005,135 +1002,11 @@ private:
           break;
       }
       s = r.S;
-      steps = r.Steps;
       st.RefinementSteps += r.Steps;
-    }
-    // The surface is where the sample's class becomes o (the march's classification, §2.2):
-    // the refining locators find it where the rules' root may not be that place.
-    const bool manual = this->Ft.HasManual && obj.Manual;
-    if ((set.Locator == SurfaceLocator::Bisection || set.Locator == SurfaceLocator::Illinois) &&
-      (!bracket || rootOwner || (volume < 0 && !manual) || this->OtherMayWin(prev, cur, o, rootOwner)))
-    {
-      s = this->ClassBoundary(prev, cur, o, rootOwner, bracket, manual, s, volume, set.MaxRefinementSteps - steps,
-        clock, st);
     }
     x = p0 + s * seg;
     outward = -sign; // f grows into o: its outward normal is along -grad f = -sign grad g
     return volume;
-  }
-
-  /// Where, between prev (s = 0) and cur (s = 1), the sample's class becomes o, from the rules'
-  /// root s (LocateSurface): s itself unless the class is o already before it, or a hidden
-  /// object still holds it, or it was not bracketed. `volume` becomes -1 (the indicator's
-  /// normal) where the boundary is one of labels. Out of line: rarely needed (mixed labels).
-  template <class Clock>
-  AVOL_NOINLINE double ClassBoundary(const Sample& prev, const Sample& cur, std::uint16_t o, std::uint16_t rootOwner,
-    bool bracket, bool manual, double s, int& volume, int budget, Clock& clock, Statistics& st) const
-  {
-    const RenderSettings& set = this->RC.F.Settings;
-    const dvec3 p0 = prev.P, seg = cur.P - prev.P;
-    const double segLen = glm::length(seg);
-    const double width = std::max(set.Tolerance, 1e-7);
-    auto classIs = [&](double t) {
-      const dvec3 p = p0 + t * seg;
-      Sample q;
-      this->Locate(q, p, LocateCellInside(p, this->CellHi));
-      return this->Classify(q, clock, st) == o;
-    };
-    if (!bracket)
-    {
-      // No root between the samples by the rules' function (o, the only candidate, has an
-      // indicator below the level; or it is above it already at the previous sample): the
-      // sample itself moved with the sample phase by up to a sample distance.
-      return BisectPredicate(classIs, 0.0, 1.0, segLen, width, budget, st);
-    }
-    if ((rootOwner || (volume < 0 && !manual)) && s > 0 && classIs(std::max(s - width / segLen, 0.0)))
-    {
-      // The class is o already before the root of the label indicator (o, the only candidate,
-      // is classified where its label enters the neighbourhood, before its indicator reaches
-      // the level) or of the previous object's threshold (o's larger indicator won the
-      // sample before that object left its range): where it becomes o.
-      volume = -1;
-      return BisectPredicate(classIs, 0.0, s, segLen, width, budget, st);
-    }
-    if (this->HiddenWins(p0 + s * seg, o, rootOwner, clock, st))
-    {
-      // A hidden object's larger indicator still holds the root (a threshold crossed before
-      // the labels' boundary, inside that object): the boundary is where o's indicator wins,
-      // a boundary of labels. At the root it moved with the phase. (Where a drawn object
-      // holds it, the ray enters that one there: the root stays.)
-      volume = -1;
-      return BisectPredicate([&](double t) { return !this->HiddenWins(p0 + t * seg, o, rootOwner, clock, st); }, s,
-        1.0, segLen, width, budget, st);
-    }
-    return s;
-  }
-
-  /// Bisection of a predicate false at s = lo and true at s = hi until the bracket is at most
-  /// `width` voxels long (or the steps run out): its upper end, where the predicate holds.
-  template <class Predicate>
-  static double BisectPredicate(const Predicate& holds, double lo, double hi, double segLen, double width,
-    int maxSteps, Statistics& st)
-  {
-    for (int k = 0; k < maxSteps && (hi - lo) * segLen > width; ++k)
-    {
-      const double mid = 0.5 * (lo + hi);
-      ++st.RefinementSteps;
-      (holds(mid) ? hi : lo) = mid;
-    }
-    return hi;
-  }
-
-  /// Whether the cell of a point between prev and cur may hold an object other than o and
-  /// `skip`: not when neither sample's cell holds one and the cells are the same or share a
-  /// face (their box then holds the segment).
-  static bool OtherMayWin(const Sample& prev, const Sample& cur, std::uint16_t o, std::uint16_t skip)
-  {
-    int apart = 0;
-    for (int a = 0; a < 3; ++a)
-    {
-      apart += std::abs(prev.C.Base[a] - cur.C.Base[a]);
-    }
-    bool other = apart > 1;
-    for (int c = 0; c < 8; ++c)
-    {
-      other |= (prev.Nb[c] != 0 && prev.Nb[c] != o && prev.Nb[c] != skip) |
-        (cur.Nb[c] != 0 && cur.Nb[c] != o && cur.Nb[c] != skip);
-    }
-    return other;
-  }
-
-  /// Whether, at p, the candidate of the neighbourhood with the largest label indicator, other
-  /// than o and `skip`, has a larger one than o's and is not drawn: that hidden object, not o,
-  /// is the class there (Classify).
-  template <class Clock>
-  bool HiddenWins(const dvec3& p, std::uint16_t o, std::uint16_t skip, Clock& clock, Statistics& st) const
-  {
-    Sample q;
-    this->Locate(q, p, LocateCellInside(p, this->CellHi));
-    float mine = -1, best = -1;
-    std::uint16_t winner = 0;
-    for (int c = 0; c < 8; ++c)
-    {
-      const std::uint16_t k = q.Nb[c];
-      bool seen = k == 0 || k == o || k == skip;
-      for (int d = 0; d < c && !seen; ++d)
-      {
-        seen = q.Nb[d] == k;
-      }
-      if (seen || !this->Inside(q, k, clock, st))
-      {
-        continue;
-      }
-      mine = mine < 0 ? Indicator(q, o) : mine;
-      const float v = Indicator(q, k);
-      if (v > mine && v > best)
-      {
-        best = v;
-        winner = k;
-      }
-    }
-    return winner && !this->Objects[winner].Drawn;
   }
 
   /// The colour volume's RGB (0..255) at a cell point, trilinear; optionally its Jacobian

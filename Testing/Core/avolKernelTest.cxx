@@ -456,36 +456,6 @@ TEST(Reclassify, AnObjectWhoseRangeIsEnteredBeforeItsLabelsStartsOnce)
   }
 }
 
-TEST(Reclassify, AThresholdInsideAHiddenObjectDoesNotMoveWithTheSamplePhase)
-{
-  // The scene above with object 2 opaque. Its range is entered at x = 10.1, inside object 1,
-  // whose indicator holds the samples up to x = 10.5: the surface of object 2 is there for
-  // every phase of the samples. (It was at the threshold, 10.1, when no sample fell between
-  // 10.1 and 10.5, else at 10.5.)
-  Volume<float> v(20, 6, 6);
-  v.Fill([](double i, double, double) { return 100 + 10 * (i - 10.1); },
-    [](int i, int, int) { return i <= 10 ? 1 : 2; });
-  std::vector<ObjectDesc> objs = { Threshold(1, 40, 200), Threshold(2, 100, 255) };
-  objs[0].Visible = false;
-  for (const double dt : { 0.5, 0.37 })
-  {
-    for (int k = 0; k < 10; ++k)
-    {
-      const double eye = -5 + 0.1 * k * dt; // the lattice starts at the eye
-      Frame f = MakeFrame(v, dvec3(eye, 2.5, 2.5), dvec3(10, 2.5, 2.5), dvec3(0, 0, 1), 0.5, 0.5, 1, 1);
-      f.Objects = objs;
-      f.Settings.SampleDistance = dt;
-      f.Settings.Tolerance = 1e-4; // a bracket of 1e-4 voxel, or the steps' end
-      RayCaster rc;
-      ASSERT_EQ(rc.Prepare(f), "");
-      const Image img = avol::test::Render(rc);
-      ASSERT_EQ(img.Label[0], 2);
-      EXPECT_NEAR(img.Position[0], 10.5, 1e-4) << "sample distance " << dt << ", eye at x = " << eye;
-      EXPECT_NEAR(img.Normal[0], -1.f, 1e-5f); // the labels' boundary: the indicator's normal
-    }
-  }
-}
-
 TEST(Reclassify, ManualObjectsUseTheLabelIndicator)
 {
   // Constant gray (no boundary); label 4 for x >= 6: indicator 0.5 at x = 5.5.

@@ -776,11 +776,10 @@ std::string Name(Reconstruction k)
 TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
 {
   // Gray 100 everywhere (every pair of samples is a plateau), label 1 for x >= 12. The object's
-  // class starts where label 1 enters the 2x2x2 neighbourhood, x = 11; no threshold separates.
-  // The surface is there, where the class becomes the object, whatever the sample distance and
-  // phase: it was the indicator's 0.5 level (x = 11.5) where the samples bracketed it, else the
-  // first sample inside (11 <= x <= min(11 + dt, 11.5)). The normal is the indicator gradient
-  // (-1, 0, 0).
+  // class starts where label 1 enters the 2x2x2 neighbourhood, x = 11; no threshold separates,
+  // so the surface is the indicator's 0.5 level (x = 11.5) where the bracket has a sign change,
+  // else the first sample inside (unbracketed). Guaranteed: 11 <= x <= min(11 + dt, 11.5), and
+  // the normal is the indicator gradient (-1, 0, 0).
   Data d(24, 8, 8, ScalarType::UInt8);
   d.FillIndex([](int, int, int) { return 100; }, [](int i, int, int) { return i >= 12 ? 1 : 0; });
   for (const ObjectDesc& o : { Threshold(1, 50, 150), Threshold(1, 100, 100) })
@@ -799,7 +798,8 @@ TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
       for (std::size_t p = 0; p < img.Label.size(); ++p)
       {
         ASSERT_EQ(img.Label[p], 1) << "pixel " << p;
-        EXPECT_NEAR(img.Position[3 * p], 11.0, 2e-6) << "pixel " << p;
+        EXPECT_GE(img.Position[3 * p], 11.0 - 1e-9);
+        EXPECT_LE(img.Position[3 * p], std::min(11.0 + dt, 11.5) + 1e-6);
         EXPECT_NEAR(img.Normal[3 * p], -1.f, 1e-5f);
       }
     }
