@@ -137,11 +137,15 @@ table.RemoveObject(7)
 from vtkmodules.vtkRenderingCore import vtkLight
 
 
+def values_of(image, name):
+    a = image.GetPointData().GetArray(name)
+    return [a.GetValue(i) for i in range(a.GetNumberOfValues())]
+
+
 def colors(renderer):
     out = vtkImageData()
     check(mapper.RenderToImage(renderer, volume, 32, 24, out) == 1, "RenderToImage with lights")
-    a = out.GetPointData().GetArray("Color")
-    return [a.GetValue(i) for i in range(a.GetNumberOfValues())]
+    return values_of(out, "Color")
 
 
 def renderer_with(*lights):
@@ -329,9 +333,7 @@ check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, after) == 1, "the 
 new_mapper, new_volume = mapper_of(edited)
 new_mapper.SetObjectTable(edited_table)
 check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "a new mapper renders it")
-color_of = lambda im: [im.GetPointData().GetArray("Color").GetValue(i)
-                       for i in range(im.GetPointData().GetArray("Color").GetNumberOfValues())]
-check(color_of(after) == color_of(fresh) != color_of(before)
+check(values_of(after, "Color") == values_of(fresh, "Color") != values_of(before, "Color")
       and edited_mapper.GetLastNumberOfHits() != hits_before_edit,
       "the in-place edit is drawn (%d hits, %d before, a new mapper %d)"
       % (edited_mapper.GetLastNumberOfHits(), hits_before_edit, new_mapper.GetLastNumberOfHits()))
@@ -347,9 +349,11 @@ for t in range(edited_labels.GetNumberOfTuples()):
         edited_labels.SetValue(t, 9)
 edited.Modified()
 check(edited_mapper.RenderToImage(ren, edited_volume, 32, 24, after) == 1, "the relabelled image renders")
-check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "so does a new mapper, after the change")
-relabelled = [after.GetPointData().GetArray("Label").GetValue(i) for i in range(32 * 24)]
-check(9 in relabelled and color_of(after) == color_of(fresh),
+new_mapper, new_volume = mapper_of(edited)  # new after the change: not one that saw the old labels
+new_mapper.SetObjectTable(edited_table)
+check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "so does a new mapper")
+relabelled = values_of(after, "Label")
+check(9 in relabelled and values_of(after, "Color") == values_of(fresh, "Color"),
       "labels written in place are drawn (labels %s)" % sorted(set(relabelled)))
 
 # Render with no renderer: an error, not a crash (vtkVolume always passes one).
