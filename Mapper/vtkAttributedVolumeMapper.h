@@ -187,11 +187,10 @@ public:
    * paper's §2.5; two complementary manual objects then share one surface). The paper's fig. 16
    * renders a one-voxel 26-connected helix with the B-spline indicator and "a slightly lower
    * threshold to improve connectivity": e.g. 0.2 keeps such a path connected. In [0.05, 0.55].
-   * A limit of the B-spline indicator below about 0.42: there it can exceed the threshold also
-   * in interpolation cells that hold none of the object's labels (its 4x4x4 support is wider
-   * than the 2x2x2 neighbourhood whose labels are the candidates, §2.2), and the object ends at
-   * the faces of the cells that hold them: within a voxel of the level set (up to 0.3 voxel
-   * at 0.2 and 0.8 at 0.05 on an oblique wall of labels); 0.5 and 0.3 are exact.
+   * Below 0.4213 = 1 - (5/6)^3 the B-spline indicator can exceed the threshold also in
+   * interpolation cells none of whose 8 corners holds the object's label (its 4x4x4 support is
+   * wider than the 2x2x2 neighbourhood, §2.2): there the manual objects of the whole 4x4x4 are
+   * candidates, at the cost of reading its 64 labels at every sample that classifies.
    */
   virtual void SetAttributeThreshold(double); // clamped to [0.05, 0.55], NaN refused
   virtual double GetAttributeThresholdMinValue() { return 0.05; }

@@ -190,6 +190,20 @@ struct RenderSettings
   int ProfileStride = 16;
 };
 
+/// The cubic B-spline's weights of the inner 2x2x2 of its 4x4x4 support sum to at least
+/// (5/6)^3 = 0.5787 (at a cell's corner): in an interpolation cell none of whose 8 corners holds
+/// a label, that label's B-spline indicator stays at most 1 - (5/6)^3 = 0.42130 (a little float
+/// rounding to spare here). Below it, such cells may be inside a manual object: its candidates
+/// are then the labels of the whole 4x4x4, not only of the 2x2x2 neighbourhood (§2.2).
+constexpr double kBSplineRingBound = 0.4214;
+
+/// Whether manual objects may classify where their label is only in the outer ring of the
+/// 4x4x4 neighbourhood (the B-spline indicator at a threshold below kBSplineRingBound).
+inline bool WideIndicator(const RenderSettings& s)
+{
+  return s.Attributes == AttributeKernel::CubicBSpline && s.AttributeThreshold < kBSplineRingBound;
+}
+
 struct CameraDesc
 {
   /// Normalized device coordinates (x, y, z in [-1,1], OpenGL convention) to world.

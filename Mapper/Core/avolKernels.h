@@ -73,6 +73,7 @@ public:
     this->Fine = this->Skipping && !this->Ft.BSpline;
     this->Voxel = rc.VoxelSize;
     this->AttributeLevel = float(f.Settings.AttributeThreshold);
+    this->Wide = this->Ft.HasManual && WideIndicator(f.Settings);
     for (int a = 0; a < 3; ++a)
     {
       this->CellHi[a] = std::max(this->Dims[a] - 2, 0);
@@ -106,6 +107,7 @@ private:
     Cell C;
     std::uint16_t Nb[8]; // object index of each corner's label
     bool AnyObject;      // some corner carries a label of the table
+    bool Ring = false;   // candidates also from the 4x4x4's outer ring (WideIndicator)
     std::uint16_t Class = 0;
     bool Located = true;   // C.Frac, Nb and AnyObject are set (else only P and C.Base: class 0, known)
     unsigned GrayMask = 0; // which Value[v] are computed
@@ -129,6 +131,7 @@ private:
   double Voxel = 1; // smallest voxel edge, world units
   int CellHi[3] = { 0, 0, 0 }; // largest base voxel of an interpolation cell
   float AttributeLevel = 0.5f; // RenderSettings::AttributeThreshold
+  bool Wide = false; // manual objects' candidates from the 4x4x4 labels (WideIndicator)
   bool Skipping = true;
   bool Fine = true; // samples in cells where nothing can classify are not interpolated
   // The shadow transmittance of each light at the surface being shaded (with shadows). One
@@ -170,6 +173,8 @@ private:
     s.GrayMask = 0;
     s.CornerVolume = -1;
     s.Located = true;
+    // A uniform macro-cell's one label fills the 4x4x4 of its samples too.
+    s.Ring = this->Wide && uniform == MacroCells::Mixed;
     if (uniform != MacroCells::Mixed)
     {
       const std::uint16_t o = this->RC.Lut[uniform];
@@ -229,8 +234,9 @@ private:
   /// The interpolated binary indicator of object o at a sample (paper §2.5): trilinear over
   /// the 2x2x2 neighbourhood, or the cubic B-spline over 4x4x4. The B-spline's weights of the
   /// inner 2x2x2 sum to at least (5/6)^3 > 0.55: a cell whose 8 labels are all o is inside for
-  /// any threshold <= 0.55, so only mixed cells need the 64 labels (a cell without o never
-  /// tests o: it is not among the neighbourhood's labels).
+  /// any threshold <= 0.55, so only mixed cells need the 64 labels. A cell without o tests o
+  /// only below kBSplineRingBound (a candidate from the outer ring: WideIndicator); the
+  /// B-spline too.
   /// `exact`: the B-spline's value also in uniform cells (surface location needs the function
   /// itself; classification only its side of the threshold, at most 0.55 < (5/6)^3).
   float Indicator(const Sample& s, std::uint16_t o, bool exact = false) const
@@ -242,7 +248,7 @@ private:
       v[c] = s.Nb[c] == o ? 1.f : 0.f;
       count += s.Nb[c] == o;
     }
-    if (this->RC.F.Settings.Attributes == AttributeKernel::CubicBSpline && (exact || (count > 0 && count < 8)))
+    if (this->RC.F.Settings.Attributes == AttributeKernel::CubicBSpline && (exact || count < 8))
     {
       float block[64];
       int idx[3][4];
@@ -278,19 +284,20 @@ private:
   template <class Clock>
   std::uint16_t Classify(Sample& s, Clock& clock, Statistics& st) const
   {
-    if (!s.AnyObject)
+    const bool ring = this->Ft.HasManual && s.Ring;
+    if (!s.AnyObject && !ring)
     {
       return 0;
     }
     ++st.Reclassifications;
     // Inside an object's labels (the common case): one distinct object, one test.
     const std::uint16_t first = s.Nb[0];
-    if (first && s.Nb[1] == first && s.Nb[2] == first && s.Nb[3] == first && s.Nb[4] == first &&
-      s.Nb[5] == first && s.Nb[6] == first && s.Nb[7] == first)
+    if (!ring && first && s.Nb[1] == first && s.Nb[2] == first && s.Nb[3] == first &&
+      s.Nb[4] == first && s.Nb[5] == first && s.Nb[6] == first && s.Nb[7] == first)
     {
       return this->Inside(s, first, clock, st) ? first : 0;
     }
-    std::uint16_t distinct[8];
+    std::uint16_t distinct[64];
     int n = 0;
     for (int c = 0; c < 8; ++c)
     {
@@ -305,7 +312,22 @@ private:
         distinct[n++] = o;
       }
     }
-    std::uint16_t candidates[8];
+    if (ring)
+    {
+      this->ForEachRingManual(s.C.Base, [&](std::uint16_t o) {
+        bool seen = false;
+        for (int k = 0; k < n && !seen; ++k)
+        {
+          seen = distinct[k] == o;
+        }
+        if (!seen)
+        {
+          distinct[n++] = o;
+        }
+        return false;
+      });
+    }
+    std::uint16_t candidates[64];
     int count = 0;
     for (int k = 0; k < n; ++k)
     {
@@ -542,8 +564,8 @@ private:
 
   /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
   /// label is at one of the 8 corners can classify (its range misses the corners' gray range,
-  /// widened by the float slack: RangeMeets). Manual and colour
-  /// objects may classify wherever their label is.
+  /// widened by the float slack: RangeMeets). Manual and colour objects may classify wherever
+  /// their label is; manual ones, with WideIndicator, wherever it is in the 4x4x4.
   std::uint64_t ComputeCellBits(const int cell[3]) const
   {
     constexpr int S = MacroCells::Size;
@@ -594,6 +616,10 @@ private:
               have |= 1u << v;
             }
             any = RangeMeets(range[v][0], range[v][1], obj.Lower, obj.Upper);
+          }
+          if (!any && this->Wide)
+          {
+            any = this->ForEachRingManual(base, [](std::uint16_t) { return true; });
           }
           if (!any)
           {
@@ -1091,6 +1117,45 @@ private:
       : Illinois(sub, sub(0.0), sub(1.0), set.Tolerance, set.MaxRefinementSteps, minWidth);
     st.RefinementSteps += r.Steps;
     return p0 + (lo + r.S * (hi - lo)) * seg;
+  }
+
+  /// Calls visit(o) for each manual object (not a colour one) whose label is among the 56
+  /// voxels of the 4x4x4 around the cell of base voxel `base` (clamped like Gather64) that are
+  /// not its 8 corners, until visit returns true; returns whether one did. The candidates of
+  /// WideIndicator.
+  template <class Visit>
+  bool ForEachRingManual(const int base[3], Visit&& visit) const
+  {
+    const LabelView& lv = this->RC.F.Labels;
+    int idx[3][4];
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int i = 0; i < 4; ++i)
+      {
+        idx[a][i] = std::min(std::max(base[a] - 1 + i, 0), lv.Dims[a] - 1);
+      }
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int j = 0; j < 4; ++j)
+      {
+        const L* row = this->Labels + idx[2][k] * lv.Inc[2] + idx[1][j] * lv.Inc[1];
+        for (int i = 0; i < 4; ++i)
+        {
+          if ((i == 1 || i == 2) && (j == 1 || j == 2) && (k == 1 || k == 2))
+          {
+            continue; // a corner of the cell: the 2x2x2 neighbourhood's own candidates
+          }
+          const std::uint16_t o = ObjectOf(this->RC, row[idx[0][i] * lv.Inc[0]]);
+          const RayCaster::Object& obj = this->Objects[o];
+          if (o && obj.Manual && !obj.ColorClass && visit(o))
+          {
+            return true;
+          }
+        }
+      }
+    }
+    return false;
   }
 
   /// The 4x4x4 block of o's binary indicator around a cell (clamped like Gather64).

@@ -94,6 +94,9 @@ public:
     }
     return this->StoreCellBits(index, compute);
   }
+  /// Forgets every cell's classifiable bits (Activate does it too): for a change of what the
+  /// kernels' ComputeCellBits depends on beyond the table (WideIndicator).
+  void ResetCellBits();
   /// A box of cells, [Lo, Hi] inclusive, in cell coordinates.
   struct Box
   {
@@ -137,7 +140,6 @@ private:
 
   void ComputeLeaps();
   void ComputeBoxes();
-  void ResetCellBits();
 
   int Dims[3] = { 0, 0, 0 };
   int NumberOfVolumes = 0;

@@ -278,6 +278,14 @@ std::string RayCaster::Prepare(const Frame& frame)
   withPlaceholder.reserve(frame.Objects.size() + 1);
   withPlaceholder.push_back(ObjectDesc{});
   withPlaceholder.insert(withPlaceholder.end(), frame.Objects.begin(), frame.Objects.end());
+  // The classifiable bits of manual objects also depend on WideIndicator (kernels'
+  // ComputeCellBits): computed afresh when it changes.
+  const bool wide = WideIndicator(frame.Settings);
+  if (wide != this->BitsWide && !tableChanged && !dataChanged)
+  {
+    this->Cells.ResetCellBits();
+  }
+  this->BitsWide = wide;
   if (tableChanged || dataChanged)
   {
     this->Cells.Activate(withPlaceholder);

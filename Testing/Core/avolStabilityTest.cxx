@@ -1907,6 +1907,13 @@ TEST(Randomized, SkippingNeverChangesAnImage)
     f.Settings.SampleDistance = 0.3 + 0.8 * u(rng);
     f.Settings.Locator = pick(2) ? SurfaceLocator::Bisection : SurfaceLocator::Linear;
     f.Settings.Kernel = pick(4) ? Reconstruction::Trilinear : Reconstruction::CubicBSpline;
+    if (pick(3) == 0)
+    {
+      // The B-spline indicator, also below 0.42 where manual objects' candidates come from
+      // the whole 4x4x4 (WideIndicator): more cells can classify.
+      f.Settings.Attributes = AttributeKernel::CubicBSpline;
+      f.Settings.AttributeThreshold = pick(2) ? 0.5 : 0.05 + 0.35 * u(rng);
+    }
     const dvec3 centre(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
     dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
     if (pick(4) == 0)
@@ -2259,6 +2266,83 @@ TEST(Manual, ComplementaryObjectsNeitherOverlapNorCrackInAll256Configurations)
     EXPECT_EQ(cracks, 0) << "points of the block claimed by neither object";
     EXPECT_EQ(overlaps, 0) << "points claimed by both";
     EXPECT_EQ(mismatches, 0) << "points whose single-object images disagree with the full one";
+  }
+}
+
+TEST(Manual, BSplineIndicatorMeetsItsLevelAtEveryThreshold)
+{
+  // An oblique wall of labels (1 beyond a plane through the grid) seen from the label-0 side.
+  // With the B-spline indicator the surface is its level set at the threshold, wherever that
+  // lies: below 1 - (5/6)^3 = 0.42 it lies in interpolation cells none of whose 8 corners hold
+  // the label (at 0.05 about a voxel before the first labelled voxel), where the object's only
+  // labels are in the outer ring of the 4x4x4. Every hit must lie on the level set (the test
+  // evaluates the indicator from the labels itself), and no point of the ray before it may be
+  // much inside; skipping and the reference kernel change nothing.
+  const int N = 24;
+  const dvec3 n = glm::normalize(dvec3(1.0, 0.6, 0.35)), c(11.3, 11.7, 12.1);
+  Data d(N, N, N);
+  d.FillIndex([](int, int, int) { return 0.0; },
+    [&](int i, int j, int k) -> std::int64_t { return glm::dot(dvec3(i, j, k) - c, n) > 0 ? 1 : 0; });
+  auto indicator = [&](const dvec3& x) {
+    const Cell cell = LocateCell(x, d.Dims);
+    float block[64];
+    int m = 0;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+        {
+          const int v[3] = { cell.Base[0] - 1 + i, cell.Base[1] - 1 + j, cell.Base[2] - 1 + k };
+          int w[3];
+          for (int a = 0; a < 3; ++a)
+            w[a] = std::min(std::max(v[a], 0), N - 1);
+          block[m++] = d.Labels[d.Index(w[0], w[1], w[2])] == 1 ? 1.f : 0.f;
+        }
+    return double(avol::BSpline(block, cell.Frac, nullptr));
+  };
+  const dvec3 dir = glm::normalize(n + dvec3(0.15, -0.25, 0.1));
+  for (double level : { 0.5, 0.42, 0.3, 0.2, 0.1, 0.05 })
+  {
+    for (double dt : { 0.5, 0.23 })
+    {
+      SCOPED_TRACE("threshold " + std::to_string(level) + ", sample distance " + std::to_string(dt));
+      Frame f = d.MakeFrame();
+      f.Objects = { Manual(1) };
+      f.Settings.Attributes = AttributeKernel::CubicBSpline;
+      f.Settings.AttributeThreshold = level;
+      f.Settings.SampleDistance = dt;
+      Parallel(f, c - 30.0 * dir, c, 6, 6, 24, 24);
+      RayCaster rc;
+      const Image img = ExpectSkippingChangesNothing(rc, f);
+      f.Settings.ReferenceKernel = true;
+      RayCaster ref;
+      ExpectBitIdentical(img, PrepareAndCast(ref, f), "the reference kernel");
+      const double lo[3] = { 0, 0, 0 }, hi[3] = { N - 1.0, N - 1.0, N - 1.0 };
+      int hits = 0;
+      double offLevel = 0, inside = -1;
+      for (int j = 0; j < f.Height; ++j)
+        for (int i = 0; i < f.Width; ++i)
+        {
+          const std::size_t p = std::size_t(j) * f.Width + i;
+          const PixelRay r = RayOfPixel(f, i, j, lo, hi);
+          if (img.Label[p] != 1 || !(r.T1 > r.T0))
+            continue;
+          const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+          const double t = glm::dot(x - r.Origin, r.Dir);
+          if (t <= r.T0 + 1e-9)
+            continue; // a cut face (none is expected: the wall is far from the grid's faces here)
+          ++hits;
+          offLevel = std::max(offLevel, std::fabs(indicator(x) - level));
+          for (double u = r.T0; u < t - 0.05; u += 0.01)
+            inside = std::max(inside, indicator(r.Origin + u * r.Dir) - level);
+        }
+      EXPECT_GT(hits, 300);
+      // Bisection stops at |indicator - level| < the tolerance, 1e-3.
+      EXPECT_LT(offLevel, 1.5e-3) << "a hit off the level set";
+      // Between samples, the march may miss where the ray dips just inside and out again.
+      EXPECT_LT(inside, 0.02) << "a point before the hit well inside the object";
+      std::printf("threshold %.2f, dt %.2f: %d hits, |I - t| <= %.2g, before the hits I - t <= %.3g\n",
+        level, dt, hits, offLevel, inside);
+    }
   }
 }
 
