@@ -2300,6 +2300,7 @@ TEST(Manual, BSplineIndicatorMeetsItsLevelAtEveryThreshold)
     return double(avol::BSpline(block, cell.Frac, nullptr));
   };
   const dvec3 dir = glm::normalize(n + dvec3(0.15, -0.25, 0.1));
+  RayCaster reused; // renders every threshold in turn: its cell bits must follow
   for (double level : { 0.5, 0.42, 0.3, 0.2, 0.1, 0.05 })
   {
     for (double dt : { 0.5, 0.23 })
@@ -2316,6 +2317,8 @@ TEST(Manual, BSplineIndicatorMeetsItsLevelAtEveryThreshold)
       f.Settings.ReferenceKernel = true;
       RayCaster ref;
       ExpectBitIdentical(img, PrepareAndCast(ref, f), "the reference kernel");
+      f.Settings.ReferenceKernel = false;
+      ExpectBitIdentical(img, PrepareAndCast(reused, f), "a caster that rendered the thresholds before");
       const double lo[3] = { 0, 0, 0 }, hi[3] = { N - 1.0, N - 1.0, N - 1.0 };
       int hits = 0;
       double offLevel = 0, inside = -1;
