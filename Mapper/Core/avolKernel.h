@@ -334,6 +334,9 @@ constexpr double kGrazing = 0.2588;
 /// LocateSurface's answer for a surface of an RGB-ellipsoid object (its normal comes from the
 /// colour field, not from a gray volume or a label indicator).
 constexpr int kColorVolume = -2;
+/// Rule 3's search for the indicator's level beyond the first sample inside (LocateSurface):
+/// evaluations in one voxel, on top of the locator's own.
+constexpr int kLevelProbes = 4;
 
 /// Whether the colour of voxel v lies in o's RGB ellipsoid (classical modes: the voxel's own
 /// colour, no interpolation).

@@ -410,7 +410,9 @@ private:
       return std::numeric_limits<double>::infinity();
     }
     const dvec3 hit(f.OraclePosition[3 * pixel], f.OraclePosition[3 * pixel + 1], f.OraclePosition[3 * pixel + 2]);
-    const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir);
+    // Rule 3 may put a surface up to a voxel beyond the first sample inside (LocateSurface).
+    const double len = glm::length(ray.Dir);
+    const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir) - (len > 0 ? 1.0 / len : 0.0);
     int cell[3];
     MacroCellOf(LocateCellInside(ray.Origin + t * ray.Dir, this->CellHi), cell);
     double lo[3], hi[3];
@@ -809,7 +811,7 @@ private:
     else
     {
       float outward = 1;
-      const int volume = this->LocateSurface(ray, *prev, cur, o, x, outward, clock, st);
+      const int volume = this->LocateSurface(ray, seg.T1, *prev, cur, o, x, outward, clock, st);
       StageScope<Clock> scope(clock, StageGradient);
       haveNormal = this->Normal(x, volume, o, outward, n);
     }
@@ -904,20 +906,21 @@ private:
   }
 
   /// The boundary between prev (outside object o) and cur (inside o), paper §2.3: the
-  /// threshold of o if the ray enters o's range here; else the threshold of the previous
-  /// object if the ray leaves its range (rule 2); else the 0.5 level of o's interpolated
-  /// label indicator (rule 3, and manual objects). x receives the point (index space).
-  /// Returns the classification volume whose gray values define the surface, or -1 where the
-  /// label indicator does; `outward` (+-1) turns that volume's gray-value gradient into o's
-  /// outward normal (o lies on the side of higher or of lower gray values).
+  /// threshold of o if the ray enters o's range here (for a colour object: its ellipsoid);
+  /// else the threshold of the previous object if the ray leaves its range (rule 2); else the
+  /// level of o's interpolated label indicator (rule 3, and manual objects). x receives the
+  /// point (index space). Returns the classification volume whose gray values define the
+  /// surface, kColorVolume for the ellipsoid, or -1 where the label indicator does; `outward`
+  /// (+-1) turns that volume's gray-value gradient into o's outward normal (o lies on the side
+  /// of higher or of lower gray values). `tEnd`: the end of the ray's segment.
   template <class Clock>
-  int LocateSurface(const Ray& ray, Sample& prev, Sample& cur, std::uint16_t o, dvec3& x,
+  int LocateSurface(const Ray& ray, double tEnd, Sample& prev, Sample& cur, std::uint16_t o, dvec3& x,
     float& outward, Clock& clock, Statistics& st) const
   {
-    (void)ray;
     const RayCaster::Object& obj = this->Objects[o];
     const RenderSettings& set = this->RC.F.Settings;
-    if (this->Ft.HasManual && obj.ColorClass)
+    const bool colour = this->Ft.HasManual && obj.ColorClass;
+    if (colour && this->ColorField(prev.C, obj) < 0.f)
     {
       StageScope<Clock> scope(clock, StageSurface);
       x = this->LocateColorSurface(prev, cur, obj, st);
@@ -926,7 +929,7 @@ private:
     int volume = -1;
     float threshold = 0, sign = 1; // f = sign * (g - threshold), >= 0 on o's side
     float tolerance = 0;           // of the object whose threshold it is
-    if (!(this->Ft.HasManual && obj.Manual))
+    if (!(this->Ft.HasManual && (obj.Manual || obj.ColorClass)))
     {
       const int v = this->VolumeOf(obj);
       const float g0 = this->GrayOf(prev, v, clock, st);
@@ -939,7 +942,7 @@ private:
       }
     }
     const std::uint16_t po = prev.Class;
-    if (volume < 0 && po && !(this->Ft.HasManual && this->Objects[po].Manual))
+    if (volume < 0 && po && !(this->Ft.HasManual && (this->Objects[po].Manual || this->Objects[po].ColorClass)))
     {
       const RayCaster::Object& pobj = this->Objects[po];
       const int v = this->VolumeOf(pobj);
@@ -997,37 +1000,77 @@ private:
     // f0 == 0: the surface passes through the previous sample itself (e.g. an indicator of
     // exactly 0.5 that lost the tie there).
     StageScope<Clock> scope(clock, StageSurface);
-    double s = 1;
-    const bool bracket = f0 <= 0 && f1 >= 0 && f1 > f0;
+    const double segLen = glm::length(seg);
+    // The bracket [lo, hi] of s, with f(lo) = fLo <= 0 <= f(hi) = fHi.
+    double lo = 0, hi = 1, fLo = f0, fHi = f1;
+    const bool refine = set.Locator == SurfaceLocator::Bisection || set.Locator == SurfaceLocator::Illinois;
+    if (volume < 0 && f0 <= 0 && f1 < 0 && segLen > 0 && refine)
+    {
+      // Rule 3 with cur still below the level: o's class began where its label entered the
+      // 2x2x2 neighbourhood (a cell face), and the indicator reaches the level farther on.
+      // The surface is there, as where the two samples bracket it: one surface at any sample
+      // phase (else it was the first sample inside, anywhere in the band between the face and
+      // the level). Probed in quarter voxels up to a voxel beyond cur (kLevelProbes), within
+      // the segment and within o's range. (The refining locators only: the paper's linear
+      // step has no evaluations to spend, and its roots depend on the phase anyway.)
+      const double step = 1.0 / (kLevelProbes * segLen);
+      const double dd = glm::dot(ray.Dir, ray.Dir);
+      const double tPrev = glm::dot(prev.P - ray.Origin, ray.Dir) / dd, tCur = glm::dot(cur.P - ray.Origin, ray.Dir) / dd;
+      const double sEnd = std::min(1.0 + 1.0 / segLen, tCur > tPrev ? (tEnd - tPrev) / (tCur - tPrev) : 1.0);
+      double fa = f1;
+      for (double a = 1.0, b = std::min(1.0 + step, sEnd); b > a; a = b, b = std::min(b + step, sEnd))
+      {
+        const double fb = fieldAt(b);
+        ++st.RefinementSteps;
+        const bool ranged = !colour && !(this->Ft.HasManual && obj.Manual);
+        if (ranged && !InRange(obj, this->GrayAt(this->VolumeOf(obj), LocateCellInside(p0 + b * seg, this->CellHi), st)))
+        {
+          break; // o's range ends first
+        }
+        if (fb >= 0)
+        {
+          lo = a;
+          hi = b;
+          fLo = fa;
+          fHi = fb;
+          break;
+        }
+        fa = fb;
+      }
+    }
+    double s = hi;
+    const bool bracket = fLo <= 0 && fHi >= 0 && fHi > fLo;
     if (!bracket)
     {
       ++st.UnbracketedRoots;
     }
-    else if (f0 == 0)
+    else if (fLo == 0)
     {
-      s = 0;
+      s = lo;
     }
     else
     {
       const double scale = volume >= 0 ? tolerance : set.Tolerance;
-      const double segLen = glm::length(seg);
-      const double minWidth = segLen > 0 ? 1e-7 / segLen : 1.0;
+      const double width = segLen * (hi - lo);
+      const double minWidth = width > 0 ? 1e-7 / width : 1.0;
+      auto sub = [&](double u) { return fieldAt(lo + u * (hi - lo)); };
       RootResult r;
       switch (set.Locator)
       {
         case SurfaceLocator::None:
+          r.S = 1;
           break;
         case SurfaceLocator::Linear:
-          r.S = LinearRoot(f0, f1);
+          r.S = LinearRoot(fLo, fHi);
           break;
         case SurfaceLocator::Bisection:
-          r = Bisect(fieldAt, scale, set.MaxRefinementSteps, minWidth);
+          r = Bisect(sub, scale, set.MaxRefinementSteps, minWidth);
           break;
         case SurfaceLocator::Illinois:
-          r = Illinois(fieldAt, f0, f1, scale, set.MaxRefinementSteps, minWidth);
+          r = Illinois(sub, fLo, fHi, scale, set.MaxRefinementSteps, minWidth);
           break;
       }
-      s = r.S;
+      s = lo + r.S * (hi - lo);
       st.RefinementSteps += r.Steps;
     }
     x = p0 + s * seg;
@@ -1198,7 +1241,11 @@ private:
       glm::mat3 jacobian;
       const vec3 u = obj.ColorMetric * (this->RgbAt(c, &jacobian) - obj.ColorCentre);
       const vec3 grad = glm::transpose(jacobian) * (glm::transpose(obj.ColorMetric) * u);
-      return WorldNormal(this->RC, grad, 1e-9f, n);
+      if (WorldNormal(this->RC, grad, 1e-9f, n))
+      {
+        return true;
+      }
+      // A flat colour field there (a uniform colour): the label indicator's, as below.
     }
     const bool cd = f.Settings.Gradient == GradientMethod::CentralDifferences;
     const bool cubic = this->Ft.BSpline || f.Settings.Gradient == GradientMethod::BSpline;

@@ -500,7 +500,8 @@ double DepthOf(const Frame& f, const dvec3& p)
   return std::min(std::max(0.5 * (h.z / h.w) + 0.5, 0.0), 1.0);
 }
 
-/// The bound on the refinement steps of one surface, for the frame's locator.
+/// The bound on the refinement steps of one surface, for the frame's locator (and rule 3's
+/// search beyond the sample, kLevelProbes).
 std::uint64_t StepBound(const Frame& f, double maxSegment)
 {
   const RenderSettings& s = f.Settings;
@@ -509,10 +510,10 @@ std::uint64_t StepBound(const Frame& f, double maxSegment)
     case SurfaceLocator::Bisection:
     {
       const double w = maxSegment > 1e-7 ? std::ceil(std::log2(maxSegment / 1e-7)) + 1 : 1;
-      return std::uint64_t(std::min<double>(s.MaxRefinementSteps, w));
+      return std::uint64_t(std::min<double>(s.MaxRefinementSteps, w) + avol::detail::kLevelProbes);
     }
     case SurfaceLocator::Illinois:
-      return std::uint64_t(s.MaxRefinementSteps);
+      return std::uint64_t(s.MaxRefinementSteps + avol::detail::kLevelProbes);
     default:
       return 0;
   }
@@ -773,13 +774,14 @@ std::string Name(Reconstruction k)
 // Plateaus: g_i == g_{i-1}, gray exactly equal to a threshold (at a sample, at a voxel, along a
 // whole face), lower == upper.
 
-TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
+TEST(Plateau, ConstantGrayPutsTheSurfaceOnTheIndicatorLevelAtEverySamplePhase)
 {
   // Gray 100 everywhere (every pair of samples is a plateau), label 1 for x >= 12. The object's
   // class starts where label 1 enters the 2x2x2 neighbourhood, x = 11; no threshold separates,
-  // so the surface is the indicator's 0.5 level (x = 11.5) where the bracket has a sign change,
-  // else the first sample inside (unbracketed). Guaranteed: 11 <= x <= min(11 + dt, 11.5), and
-  // the normal is the indicator gradient (-1, 0, 0).
+  // so the surface is the indicator's 0.5 level, x = 11.5: between the two samples where they
+  // bracket it, beyond the first sample inside where that lies in [11, 11.5) (until
+  // 2026-12-17 the surface was that sample, anywhere in the band as the phase moved). The
+  // normal is the indicator gradient (-1, 0, 0).
   Data d(24, 8, 8, ScalarType::UInt8);
   d.FillIndex([](int, int, int) { return 100; }, [](int i, int, int) { return i >= 12 ? 1 : 0; });
   for (const ObjectDesc& o : { Threshold(1, 50, 150), Threshold(1, 100, 100) })
@@ -798,8 +800,7 @@ TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
       for (std::size_t p = 0; p < img.Label.size(); ++p)
       {
         ASSERT_EQ(img.Label[p], 1) << "pixel " << p;
-        EXPECT_GE(img.Position[3 * p], 11.0 - 1e-9);
-        EXPECT_LE(img.Position[3 * p], std::min(11.0 + dt, 11.5) + 1e-6);
+        EXPECT_NEAR(img.Position[3 * p], 11.5, 1e-5);
         EXPECT_NEAR(img.Normal[3 * p], -1.f, 1e-5f);
       }
     }
@@ -812,6 +813,49 @@ TEST(Plateau, ConstantGrayFallsBackWithinOneSampleOfTheClassificationChange)
   const Image img = PrepareAndCast(rc, f);
   CheckImage(rc, img);
   EXPECT_EQ(std::count(img.Label.begin(), img.Label.end(), 0), 144);
+}
+
+TEST(Plateau, LabelsEndingInsideTheRangeGiveOneSurfaceAtEveryPhase)
+{
+  // A gray ramp g = 4 x; object 2 (range [81.2, 200], reached at x = 20.3) is labelled only for
+  // x >= 22, after label 0 (unclassified) or a hidden object 1 whose range touches 2's. No
+  // threshold bounds 2 where its label begins: rule 3, the indicator's 0.5 level, x = 21.5. The
+  // class begins at x = 21, where label 2 enters the 2x2x2 neighbourhood, so the first sample
+  // inside may lie before the level: the surface must not follow it (until 2026-12-17 it was that
+  // sample, anywhere in [21, 21.5) as the phase moved).
+  Data d(40, 12, 12);
+  for (int before : { 0, 1 })
+  {
+    d.FillIndex([](int i, int, int) { return 4.0 * i; }, [before](int i, int, int) { return i >= 22 ? 2 : before; });
+    for (SurfaceLocator l : { SurfaceLocator::Bisection, SurfaceLocator::Illinois })
+    {
+      for (double dt : { 0.5, 0.37, 0.25, 0.1 })
+      {
+        for (double phase : { 0.0, 0.13, 0.29, 0.41 })
+        {
+          SCOPED_TRACE(std::string(before ? "after a hidden object" : "after label 0") + ", " + Name(l) + ", dt " +
+            std::to_string(dt) + ", eye at x = " + std::to_string(-3 - phase));
+          Frame f = d.MakeFrame();
+          ObjectDesc hidden = Threshold(1, 40, 81.19);
+          hidden.Visible = false;
+          f.Objects = { hidden, Threshold(2, 81.2, 200) };
+          f.Settings.SampleDistance = dt;
+          f.Settings.Locator = l;
+          Parallel(f, dvec3(-3 - phase, 5.5, 5.5), dvec3(30, 5.6, 5.45), 4, 4, 8, 8);
+          RayCaster rc;
+          const Image img = ExpectSkippingChangesNothing(rc, f);
+          EXPECT_EQ(img.Stats.UnbracketedRoots, 0u);
+          for (std::size_t p = 0; p < img.Label.size(); ++p)
+          {
+            ASSERT_EQ(img.Label[p], 2) << "pixel " << p;
+            // Bisection stops where the indicator is within 1e-3 of 0.5; it has slope 1 here.
+            EXPECT_NEAR(img.Position[3 * p], 21.5, 1.1e-3) << "pixel " << p;
+            EXPECT_NEAR(img.Normal[3 * p], -1.f, 1e-5f);
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST(Plateau, GrayEqualToTheThresholdAtASampleAndAtTheRayStart)

@@ -6,7 +6,7 @@ import sys
 
 from vtkmodules.vtkRenderingCore import vtkRenderer, vtkVolume
 from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonCore import vtkCommand, vtkFloatArray
 from vtkmodules.vtkCommonDataModel import vtkPlane
 from vtkmodules.vtkCommonTransforms import vtkGeneralTransform, vtkTransform
 import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (factory overrides for vtkRenderer)
@@ -355,6 +355,70 @@ check(new_mapper.RenderToImage(ren, new_volume, 32, 24, fresh) == 1, "so does a 
 relabelled = values_of(after, "Label")
 check(9 in relabelled and values_of(after, "Color") == values_of(fresh, "Color"),
       "labels written in place are drawn (labels %s)" % sorted(set(relabelled)))
+
+# A colour-ellipsoid object whose boundary is its labels', not its colour's (a uniform colour
+# inside the ellipsoid), on a gray ramp: (a) after a hidden gray object whose range holds every
+# value, the overlap's rule 3 puts it where the two labels' indicators meet, x = 19.5; (b) after
+# label 0, the indicator's 0.5 level, x = 21.5. At every sample distance, with the indicator's
+# normal (-1, 0, 0). It used to be the sample before, or the first sample inside, and a flat
+# colour field gave it no normal at all.
+def colour_scene(labels_of):
+    im = vtkImageData()
+    im.SetDimensions(40, 12, 12)
+    gray = vtkFloatArray()
+    gray.SetName("Gray")
+    lab = vtkUnsignedCharArray()
+    lab.SetName("Labels")
+    rgb = vtkUnsignedCharArray()
+    rgb.SetName("RGB")
+    rgb.SetNumberOfComponents(3)
+    n = 40 * 12 * 12
+    for a in (gray, lab, rgb):
+        a.SetNumberOfTuples(n)
+    for t in range(n):
+        gray.SetValue(t, 4.0 * (t % 40))
+        lab.SetValue(t, labels_of(t % 40))
+        rgb.SetTuple3(t, 200, 100, 100)
+    for a in (gray, lab, rgb):
+        im.GetPointData().AddArray(a)
+    im.GetPointData().SetActiveScalars("Gray")
+    return im
+
+
+colour_table = vtkAttributedObjectTable()
+colour_table.SetObject(1, "colour", 0, 1, 1, 0, 0)
+colour_table.SetColorEllipsoid(1, [200.0, 100.0, 100.0], [30.0, 30.0, 30.0])
+colour_table.SetObject(2, "gray", -1e9, 1e9, 0, 1, 0)
+colour_table.SetVisibility(2, False)
+colour_renderer = vtkRenderer()
+colour_camera = colour_renderer.GetActiveCamera()
+colour_camera.ParallelProjectionOn()
+colour_camera.SetFocalPoint(30, 5.6, 5.45)
+colour_camera.SetPosition(-3, 5.5, 5.5)
+colour_camera.SetViewUp(0, 0, 1)
+colour_camera.SetParallelScale(3)
+colour_camera.SetClippingRange(0.5, 60)
+for name, labels_of, truth in (("after a hidden gray object", lambda x: 1 if x >= 20 else 2, 19.5),
+                               ("after label 0", lambda x: 1 if x >= 22 else 0, 21.5)):
+    colour_mapper = vtkAttributedVolumeMapper()
+    colour_mapper.SetInputData(colour_scene(labels_of))
+    colour_mapper.SetLabelArrayName("Labels")
+    colour_mapper.SetColorArrayName("RGB")
+    colour_mapper.SetObjectTable(colour_table)
+    colour_mapper.AutoAdjustSampleDistancesOff()
+    colour_volume = vtkVolume()
+    colour_volume.SetMapper(colour_mapper)
+    for dt in (0.5, 0.37, 0.25, 0.1):
+        colour_mapper.SetSampleDistance(dt)
+        out = vtkImageData()
+        check(colour_mapper.RenderToImage(colour_renderer, colour_volume, 8, 8, out) == 1, "the colour scene renders")
+        xs = hit_xs(out)
+        normals = out.GetPointData().GetArray("Normal")
+        worst = max(abs(normals.GetTuple3(p)[0] + 1) for p in range(normals.GetNumberOfTuples()))
+        check(len(xs) == 64 and max(abs(x - truth) for x in xs) < 2e-3 and worst < 1e-4
+              and colour_mapper.GetLastNumberOfZeroGradients() == 0,
+              "colour object %s at dt %g: x in [%.4f, %.4f] (truth %g), normal x off by %.2g, %d flat"
+              % (name, dt, min(xs), max(xs), truth, worst, colour_mapper.GetLastNumberOfZeroGradients()))
 
 # Render with no renderer: an error, not a crash (vtkVolume always passes one).
 errors.clear()
