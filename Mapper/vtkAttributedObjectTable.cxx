@@ -1,5 +1,7 @@
 #include "vtkAttributedObjectTable.h"
 
+#include "avolFrame.h" // Frame::MaxVolumes
+
 #include "vtkObjectFactory.h"
 #include "vtkTimeStamp.h"
 
@@ -397,9 +399,10 @@ bool vtkAttributedObjectTable::GetManual(vtkIdType label) const
 
 void vtkAttributedObjectTable::SetClassificationVolume(vtkIdType label, int volume)
 {
-  if (volume < 0)
+  if (volume < 0 || volume >= avol::Frame::MaxVolumes)
   {
-    vtkErrorMacro("Classification volume of label " << label << " must be >= 0, not " << volume);
+    vtkErrorMacro("Classification volume of label " << label << " must be in 0.." << avol::Frame::MaxVolumes - 1
+                                                     << ", not " << volume);
     return;
   }
   Entry* e = this->Find(label, "classification volume");

@@ -72,7 +72,8 @@ public:
   bool GetVisibility(vtkIdType label) const;
   void SetManual(vtkIdType label, bool manual);
   bool GetManual(vtkIdType label) const;
-  /// Which classification volume the range applies to (0: the mapper's gray-value array).
+  /// Which classification volume the range applies to (0: the mapper's gray-value array; at most
+  /// 3, the mapper's last).
   void SetClassificationVolume(vtkIdType label, int volume);
   int GetClassificationVolume(vtkIdType label) const;
   /**

@@ -652,8 +652,10 @@ std::string FrameBuilder::Arrays(
     return "the input image is empty";
   }
   vtkDataArray* gray = nullptr;
+  std::string asked = " (no active scalars)"; // what selected the gray values, for the error
   if (m->GetGrayArrayName())
   {
+    asked = std::string(" named \"") + m->GetGrayArrayName() + "\"";
     gray = image->GetPointData()->GetArray(m->GetGrayArrayName());
   }
   else if (m->GetScalarMode() != VTK_SCALAR_MODE_DEFAULT)
@@ -688,6 +690,7 @@ std::string FrameBuilder::Arrays(
     if (info->Has(vtkDataObject::FIELD_NAME()))
     {
       gray = image->GetPointData()->GetArray(info->Get(vtkDataObject::FIELD_NAME()));
+      asked = std::string(" named \"") + info->Get(vtkDataObject::FIELD_NAME()) + "\" (SetInputArrayToProcess)";
     }
     else if (info->Has(vtkDataObject::FIELD_ATTRIBUTE_TYPE()))
     {
@@ -696,8 +699,14 @@ std::string FrameBuilder::Arrays(
   }
   if (!gray)
   {
-    return std::string("the input has no gray-value point array") +
-      (m->GetGrayArrayName() ? std::string(" named \"") + m->GetGrayArrayName() + "\"" : std::string(" (no active scalars)"));
+    return "the input has no gray-value point array" + asked;
+  }
+  if (gray->GetNumberOfComponents() != 1)
+  {
+    // (Component 0 was read silently.) The RGB colour of §3.1 is SetColorArrayName's.
+    return std::string("the gray-value array \"") + (gray->GetName() ? gray->GetName() : "") + "\" has " +
+      std::to_string(gray->GetNumberOfComponents()) +
+      " components: the gray values must be one (extract one, e.g. with vtkImageExtractComponents)";
   }
   vtkDataArray* labels = nullptr;
   vtkImageData* li = labelImage ? labelImage : image;
@@ -765,7 +774,7 @@ std::string FrameBuilder::Arrays(
     }
     if (volumes[v]->GetNumberOfTuples() != n || volumes[v]->GetNumberOfComponents() != 1)
     {
-      return "classification volume " + std::to_string(v) + " must have one value per point of the image";
+      return "classification volume " + std::to_string(v) + " must have one value (one component) per point of the image";
     }
   }
   // The core reads all volumes with one scalar type: in place when they share one it reads.
@@ -1855,6 +1864,30 @@ void vtkAttributedVolumeMapper::SetClamped(double& member, double value, double 
     member = value;
     this->Modified();
   }
+}
+
+void vtkAttributedVolumeMapper::SetPositive(double& member, double value, const char* name)
+{
+  if (!(value > 0) || !std::isfinite(value))
+  {
+    vtkErrorMacro("Set" << name << ": " << value << " is not a positive finite number; it stays " << member << ".");
+    return;
+  }
+  if (value != member)
+  {
+    member = value;
+    this->Modified();
+  }
+}
+
+void vtkAttributedVolumeMapper::SetSurfaceTolerance(double t)
+{
+  this->SetPositive(this->SurfaceTolerance, t, "SurfaceTolerance");
+}
+
+void vtkAttributedVolumeMapper::SetSampleDistance(double d)
+{
+  this->SetPositive(this->SampleDistance, d, "SampleDistance");
 }
 
 void vtkAttributedVolumeMapper::SetImageSampleDistance(double d)

@@ -204,9 +204,9 @@ public:
    * where the object's label is (the range of the 4^3-voxel blocks holding it, without an
    * isolated spike's few blocks, so that values far from the object, e.g. a no-data marker, do
    * not coarsen it and other objects do not change it; for label indicators: of 1). Must be
-   * > 0. Default 1e-3.
+   * positive and finite (anything else is an error, and the value stays). Default 1e-3.
    */
-  vtkSetMacro(SurfaceTolerance, double);
+  virtual void SetSurfaceTolerance(double);
   vtkGetMacro(SurfaceTolerance, double);
   /// Bound on the refinement steps of one surface. Default 30.
   vtkSetClampMacro(MaximumRefinementSteps, int, 0, 200);
@@ -233,9 +233,10 @@ public:
   /**
    * Distance between samples along a ray, in world units, used when AutoAdjustSampleDistances
    * is off. With it on (the default) the distance is the pixel footprint at the volume, never
-   * more than half the smallest voxel size (paper §2.4) and never less than 1/32 of it.
+   * more than half the smallest voxel size (paper §2.4) and never less than 1/32 of it. Must be
+   * positive and finite (anything else is an error, and the value stays).
    */
-  vtkSetMacro(SampleDistance, double);
+  virtual void SetSampleDistance(double);
   vtkGetMacro(SampleDistance, double);
   vtkSetMacro(AutoAdjustSampleDistances, vtkTypeBool);
   vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
@@ -480,6 +481,7 @@ protected:
 
 private:
   void SetClamped(double& member, double value, double lo, double hi, const char* name);
+  void SetPositive(double& member, double value, const char* name);
   vtkAttributedVolumeMapper(const vtkAttributedVolumeMapper&) = delete;
   void operator=(const vtkAttributedVolumeMapper&) = delete;
 

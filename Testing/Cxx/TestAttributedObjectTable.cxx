@@ -108,6 +108,12 @@ void TestModifiedTimes()
   CHECK(errors->Count == 4 && t->GetMTime() == before && std::equal(rgb0, rgb0 + 3, rgb1));
   t->SetColor(2, 1, 0, 1); // the bounds themselves are colours
   CHECK(errors->Count == 4);
+  // Classification volumes the mapper does not have (0..3) are refused when set, not at the
+  // first frame.
+  const vtkMTimeType unchanged = t->GetMTime();
+  t->SetClassificationVolume(2, 4);
+  t->SetClassificationVolume(2, -1);
+  CHECK(errors->Count == 6 && t->GetMTime() == unchanged && t->GetClassificationVolume(2) == 0);
 }
 
 void TestPrintSelf()

@@ -78,10 +78,15 @@ check(math.dist(exact, p) < 0.1, "centre pixel within 0.1 voxel of the exact hit
 # Bad input: an error event, no image.
 errors = []
 mapper.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
-mapper.SetSurfaceTolerance(-1)
-check(mapper.RenderToImage(ren, volume, 8, 8, image) == 0, "negative tolerance is rejected")
-check(len(errors) == 1, "one error event")
-mapper.SetSurfaceTolerance(1e-3)
+for bad in (-1.0, 0.0, float("nan"), float("inf")):
+    errors.clear()
+    mapper.SetSurfaceTolerance(bad)
+    check(len(errors) == 1 and mapper.GetSurfaceTolerance() == 1e-3, "surface tolerance %g is refused" % bad)
+    errors.clear()
+    mapper.SetSampleDistance(bad)
+    check(len(errors) == 1 and mapper.GetSampleDistance() == 1.0, "sample distance %g is refused (%g)"
+          % (bad, mapper.GetSampleDistance()))
+errors.clear()
 table_errors = []
 table.AddObserver(vtkCommand.ErrorEvent, lambda o, e: table_errors.append(e))
 table.SetRange(1, 300, 10)  # lower > upper: the table refuses it and keeps [100, 255]
@@ -232,6 +237,31 @@ check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_err
 picky.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "Zero")
 check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 1 and picky.GetLastNumberOfHits() == 0,
       "input array 0 of the points: the all-zero array")
+# An array that is not there is named in the error (it said "no active scalars").
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonCore import VTK_STRING
+picky_messages = []
+
+
+@calldata_type(VTK_STRING)
+def keep_message(caller, event, message):
+    picky_messages.append(message)
+
+
+picky.AddObserver(vtkCommand.ErrorEvent, keep_message)
+picky.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "Missing")
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 3
+      and '"Missing"' in picky_messages[-1], "a missing input array 0 is an error that names it: %s" % picky_messages)
+# A gray array of several components is an error (component 0 was read silently).
+triple = vtkUnsignedCharArray()
+triple.SetName("Triple")
+triple.SetNumberOfComponents(3)
+triple.SetNumberOfTuples(selected.GetNumberOfPoints())
+triple.Fill(200)
+selected.GetPointData().AddArray(triple)
+picky.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "Triple")
+check(picky.RenderToImage(ren, picky_volume, 32, 24, out) == 0 and len(picky_errors) == 4,
+      "a gray array of 3 components is an error")
 
 # Very anisotropic voxels (1 x 1 x 1e-4) seen from inside: the automatic sample distance stays
 # above what a ray may take along the volume (it fell to voxel / 32 and the frame was refused).
