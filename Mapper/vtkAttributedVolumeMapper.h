@@ -43,6 +43,13 @@
  * vtkVolumeMapper's COMPOSITE_BLEND; other blend modes (maximum intensity, additive, ...) are
  * refused with an error.
  *
+ * The object table takes the place of the vtkVolume's vtkVolumeProperty, which the mapper does
+ * not read: colours, opacities and materials are the table's (SetColor, SetOpacity,
+ * SetMaterial; ambient 1, diffuse 0, specular 0 draws an object unlit), the surfaces are always
+ * shaded, and the interpolation is SetInterpolation's. A property's transfer functions, Shade
+ * and InterpolationType change nothing (Shade in particular defaults to off in VTK, where a
+ * surface renderer has no use for it).
+ *
  * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
  * the number of threads. Progress events are sent during a frame and
  * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it.
