@@ -118,6 +118,10 @@ if (BUILD_TESTING)
     ARGS --gray ${d}/phantom.vti)
   avol_cli_test(NAME ErrorOutputFolder CODE 7 REGEX "the folder .* does not exist"
     ARGS --gray ${d}/phantom.vti --output ${d}/no/such/folder.png)
+  avol_cli_test(NAME ErrorOutputName CODE 2 REGEX "--output .*o.tif: the image is written as PNG"
+    ARGS --gray ${d}/phantom.vti --output ${d}/o.tif)
+  avol_cli_test(NAME ErrorOutputDataName CODE 2 REGEX "--output-data .*o.vtk: the arrays are written as VTK XML"
+    ARGS --gray ${d}/phantom.vti --output-data ${d}/o.vtk)
 
   # The Colin27 head with the AAL atlas (mricron-data), if installed.
   set(_t "/usr/share/mricron/templates")

@@ -412,6 +412,17 @@ int ToChoice(const std::string& option, const std::string& text,
   throw CliError(EXIT_USAGE, option + ": \"" + text + "\" is not one of " + list);
 }
 
+std::string Lower(std::string s)
+{
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+bool EndsWith(const std::string& s, const std::string& tail)
+{
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
 Options Parse(int argc, char* argv[])
 {
   Options o;
@@ -676,6 +687,15 @@ Options Parse(int argc, char* argv[])
   {
     throw CliError(EXIT_USAGE, "nothing to write: give --output FILE.png and/or --output-data FILE.vti");
   }
+  // The writers are PNG and VTK XML image data: another name would hide what the file holds.
+  if (!o.Output.empty() && !EndsWith(Lower(o.Output), ".png"))
+  {
+    throw CliError(EXIT_USAGE, "--output " + o.Output + ": the image is written as PNG; name it FILE.png");
+  }
+  if (!o.OutputData.empty() && !EndsWith(Lower(o.OutputData), ".vti"))
+  {
+    throw CliError(EXIT_USAGE, "--output-data " + o.OutputData + ": the arrays are written as VTK XML image data; name it FILE.vti");
+  }
   if (o.Position.Set != o.Focal.Set)
   {
     throw CliError(EXIT_USAGE, "--camera-position and --focal-point go together");
@@ -705,17 +725,6 @@ Options Parse(int argc, char* argv[])
 
 // ---------------------------------------------------------------------------------------------
 // Reading images.
-std::string Lower(std::string s)
-{
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& tail)
-{
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 void RequireFile(const std::string& path, const std::string& what)
 {
   struct stat st;
