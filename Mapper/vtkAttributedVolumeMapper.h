@@ -208,9 +208,9 @@ public:
   ///@{
   /**
    * Epsilon of the surface location, as a fraction of the classification volume's scalar range
-   * where the object's label is (the range of the 4^3-voxel blocks holding it, without an
-   * isolated spike's few blocks, so that values far from the object, e.g. a no-data marker, do
-   * not coarsen it and other objects do not change it; for label indicators: of 1). Must be
+   * where the object's label is (the range of the values of the voxels holding it, without an
+   * isolated spike's few 4^3 blocks, so that values far from the object, e.g. a no-data marker,
+   * do not coarsen it and other objects do not change it; for label indicators: of 1). Must be
    * positive and finite (anything else is an error, and the value stays). Default 1e-3.
    */
   virtual void SetSurfaceTolerance(double);

@@ -225,46 +225,6 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
   this->ResetCellBits();
 }
 
-void MacroCells::LabelBitRanges(int v, double ranges[64][2], bool valid[64]) const
-{
-  std::fill(valid, valid + 64, false);
-  const std::size_t n = this->Signature.size();
-  if (v < 0 || v >= this->NumberOfVolumes)
-  {
-    return;
-  }
-  std::vector<float> lows[64], highs[64];
-  const float* mins = this->Min.data() + std::size_t(v) * n;
-  const float* maxs = this->Max.data() + std::size_t(v) * n;
-  for (std::size_t c = 0; c < n; ++c)
-  {
-    if (!(mins[c] <= maxs[c]))
-    {
-      continue; // no finite value in the cell (min > max)
-    }
-    for (std::uint64_t bits = this->Signature[c]; bits; bits &= bits - 1)
-    {
-      const int b = __builtin_ctzll(bits);
-      lows[b].push_back(mins[c]);
-      highs[b].push_back(maxs[c]);
-    }
-  }
-  for (int b = 0; b < 64; ++b)
-  {
-    const std::size_t m = lows[b].size();
-    if (!m)
-    {
-      continue;
-    }
-    const std::size_t k = std::min(8 + m / 1000, m / 8);
-    std::nth_element(lows[b].begin(), lows[b].begin() + k, lows[b].end());
-    std::nth_element(highs[b].begin(), highs[b].begin() + k, highs[b].end(), std::greater<float>());
-    ranges[b][0] = lows[b][k];
-    ranges[b][1] = highs[b][k];
-    valid[b] = true; // (k <= m / 8: the k-th lowest minimum is at most the k-th highest maximum)
-  }
-}
-
 void MacroCells::ComputeBoxes()
 {
   this->Boxes.clear();

@@ -62,11 +62,6 @@ public:
   void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes);
   /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder).
   void Activate(const std::vector<ObjectDesc>& objects);
-  /// For each label bit b (LabelBit), the gray range of volume v over the cells holding a
-  /// label of that bit, without the cells of its 8 + 0.1 % lowest minima and highest maxima
-  /// (capped at an eighth: an isolated spike, e.g. a no-data marker, lies in at most 8 cells);
-  /// trimming only narrows a range. valid[b]: the bit has cells with finite values.
-  void LabelBitRanges(int v, double ranges[64][2], bool valid[64]) const;
 
   const int* CellDims() const { return this->Dims; }
   /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).

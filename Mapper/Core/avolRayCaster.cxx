@@ -7,6 +7,8 @@
 
 #include <glm/gtc/matrix_access.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -67,6 +69,80 @@ bool SameClassification(const std::vector<ObjectDesc>& a, const std::vector<Obje
 double UsableWidth(double width)
 {
   return width > 0 && std::isfinite(width) ? width : 1.0;
+}
+
+/// The gray values of classification volume v where each object of `volume[o] == v` has its
+/// label (lut: label - labelLo -> object), robust to a few outliers: per block of 4^3 voxels the
+/// least and the greatest finite value of the object's own voxels, and of those the
+/// (8 + 0.1 %)-th lowest minimum and highest maximum, at most an eighth in (an isolated spike,
+/// e.g. a no-data marker, lies in at most 8 blocks). range[o] = { lo, hi }, left as it is for an
+/// object without finite values. Neither another object's values nor its label change it.
+template <class G, class L>
+void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vector<std::uint16_t>& lut,
+  const std::vector<int>& volume, int v, std::vector<std::array<double, 2>>& range)
+{
+  constexpr int B = 4;
+  const G* gray = static_cast<const G*>(gv.Data);
+  const L* labels = static_cast<const L*>(lv.Data);
+  const std::size_t objects = volume.size();
+  std::vector<std::vector<float>> lows(objects), highs(objects);
+  struct Entry
+  {
+    std::uint16_t Object;
+    float Lo, Hi;
+  };
+  Entry block[B * B * B];
+  const int* d = lv.Dims;
+  for (int bz = 0; bz < d[2]; bz += B)
+    for (int by = 0; by < d[1]; by += B)
+      for (int bx = 0; bx < d[0]; bx += B)
+      {
+        int n = 0;
+        for (int z = bz; z < std::min(bz + B, d[2]); ++z)
+          for (int y = by; y < std::min(by + B, d[1]); ++y)
+            for (int x = bx; x < std::min(bx + B, d[0]); ++x)
+            {
+              const std::int64_t at = std::int64_t(labels[x * lv.Inc[0] + y * lv.Inc[1] + z * lv.Inc[2]]) - lv.Range[0];
+              const std::uint16_t o = at >= 0 && at < std::int64_t(lut.size()) ? lut[std::size_t(at)] : 0;
+              if (o == 0 || volume[o] != v)
+              {
+                continue;
+              }
+              const float g = float(gray[x * gv.Inc[0] + y * gv.Inc[1] + z * gv.Inc[2]]);
+              if (!std::isfinite(g))
+              {
+                continue;
+              }
+              int k = 0;
+              while (k < n && block[k].Object != o)
+              {
+                ++k;
+              }
+              if (k == n)
+              {
+                block[n++] = Entry{ o, g, g };
+              }
+              block[k].Lo = std::min(block[k].Lo, g);
+              block[k].Hi = std::max(block[k].Hi, g);
+            }
+        for (int k = 0; k < n; ++k)
+        {
+          lows[block[k].Object].push_back(block[k].Lo);
+          highs[block[k].Object].push_back(block[k].Hi);
+        }
+      }
+  for (std::size_t o = 1; o < objects; ++o)
+  {
+    const std::size_t m = lows[o].size();
+    if (!m)
+    {
+      continue;
+    }
+    const std::size_t k = std::min(8 + m / 1000, m / 8);
+    std::nth_element(lows[o].begin(), lows[o].begin() + k, lows[o].end());
+    std::nth_element(highs[o].begin(), highs[o].begin() + k, highs[o].end(), std::greater<float>());
+    range[o] = { double(lows[o][k]), double(highs[o][k]) }; // (k <= m / 8: lo <= hi)
+  }
 }
 
 bool SameGrid(const int a[3], const int b[3])
@@ -291,12 +367,39 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->Cells.Activate(withPlaceholder);
     this->ActivatedFor = frame.Objects;
     ++this->TableBuilds;
-    double ranges[Frame::MaxVolumes][64][2];
-    bool valid[Frame::MaxVolumes][64];
-    for (int v = 0; v < frame.NumberOfVolumes; ++v)
+    // Each object's gray range where its label is (ObjectGrayRanges), NaN where it has none:
+    // scanned again only when the data or which labels are objects on which volume change (not
+    // for a colour, a range or a visibility).
+    std::vector<int> volumeOf(withPlaceholder.size(), -1);
+    for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
     {
-      this->Cells.LabelBitRanges(v, ranges[v], valid[v]);
+      volumeOf[o] = withPlaceholder[o].Manual || withPlaceholder[o].ColorClass ? -1 : withPlaceholder[o].Volume;
     }
+    std::vector<std::int64_t> key = { lv.Range[0], lv.Range[1] };
+    for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
+    {
+      key.push_back(withPlaceholder[o].Label);
+      key.push_back(volumeOf[o]);
+    }
+    if (dataChanged || key != this->RangesFor)
+    {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      this->OwnRanges.assign(withPlaceholder.size(), std::array<double, 2>{ nan, nan });
+      for (int v = 0; v < frame.NumberOfVolumes; ++v)
+      {
+        if (std::find(volumeOf.begin(), volumeOf.end(), v) == volumeOf.end())
+        {
+          continue;
+        }
+        DispatchScalar(frame.Gray[v].Type, [&](auto g) {
+          DispatchLabel(lv.Type, [&](auto l) {
+            ObjectGrayRanges<decltype(g), decltype(l)>(frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges);
+          });
+        });
+      }
+      this->RangesFor = key;
+    }
+    const std::vector<std::array<double, 2>>& own = this->OwnRanges;
     this->ToleranceWidths.assign(withPlaceholder.size(), 1.0);
     for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
     {
@@ -307,11 +410,10 @@ std::string RayCaster::Prepare(const Frame& frame)
       }
       const double* all = frame.Gray[v].Range;
       double width = all[1] - all[0];
-      const unsigned b = LabelBit(withPlaceholder[o].Label);
-      const double own = ranges[v][b][1] - ranges[v][b][0];
-      if (valid[v][b] && own > 0 && std::isfinite(own))
+      const double mine = own[o][1] - own[o][0];
+      if (mine > 0 && std::isfinite(mine))
       {
-        width = std::min(width, own);
+        width = std::min(width, mine);
       }
       this->ToleranceWidths[o] = UsableWidth(width);
     }

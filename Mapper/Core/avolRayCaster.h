@@ -13,6 +13,7 @@
 #include "avolFrame.h"
 #include "avolMacroCells.h"
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -88,11 +89,14 @@ public:
   // neighbourhood): 1e-5 of the volume's gray range per voxel (and of the values the gradient
   // comes from: FlatBound); the indicator's is 1e-5.
   float FlatGradient[Frame::MaxVolumes] = {};
-  // The gray range each object's tolerance is a fraction of: that of the macro-cells holding
-  // its label (MacroCells::LabelBitRanges: a value far from the object, or an isolated spike
-  // such as a no-data marker, does not coarsen it, and other objects do not change it), else
-  // of its whole volume. Per object of Objects; recomputed when the table or the data changes.
+  // The gray range each object's tolerance is a fraction of: that of the voxels holding its
+  // label, per 4^3 block, without a few blocks' outliers (ObjectGrayRanges in the .cxx: a value
+  // far from the object, or an isolated spike such as a no-data marker, does not coarsen it,
+  // and other objects do not change it, neither their values nor their labels), else of its
+  // whole volume. Per object of Objects; recomputed when the table or the data changes.
   std::vector<double> ToleranceWidths;
+  std::vector<std::array<double, 2>> OwnRanges; // ObjectGrayRanges of each object
+  std::vector<std::int64_t> RangesFor;          // the labels and volumes they were scanned for
   double DomainLo[3] = {}, DomainHi[3] = {};
   /// The viewing rays as functions of the pixel's NDC point (x, y): the homogeneous world
   /// points x W[0] + y W[1] + W[2] (near plane) and + W[3] (far plane), the same in index space

@@ -1071,6 +1071,51 @@ TEST(Tolerance, AnotherObjectChangesNothing)
   EXPECT_EQ(moved, 0);
 }
 
+TEST(Tolerance, NeitherANeighboursValuesNorALabelOfTheSameHashChangeIt)
+{
+  // The tolerance of object 1 is a fraction of the gray range of its own voxels. Two things
+  // that are not its voxels: label 3 touching the back of its ball with gray values of 1e5
+  // (they share 4^3 blocks with it), and far away a label whose signature bit is label 1's
+  // (LabelBit) with values of 1e6. Until 2026-12-17 the range was taken over whole blocks and
+  // per signature bit: either one widened it and moved the ball's front surface (with fewer
+  // refinement steps) although neither object is in the table.
+  const dvec3 c1(8.2, 15.6, 15.2);
+  std::int64_t same = 2;
+  while (LabelBit(same) != LabelBit(1))
+    ++same;
+  auto ball = [&](const dvec3& w) { return 100.0 + 20.0 * (5.5 - glm::length(w - c1)); };
+  Data alone(32, 32, 32), crowded(32, 32, 32);
+  alone.Fill(ball, [&](const dvec3& w) { return glm::length(w - c1) < 6.0 ? 1 : 0; });
+  crowded.Fill(
+    [&](const dvec3& w) { return w.x > c1.x + 4.0 && w.x < c1.x + 9.0 ? 1e5 : (w.x > 26 ? 1e6 : ball(w)); },
+    [&](const dvec3& w) -> std::int64_t {
+      return glm::length(w - c1) < 6.0 && w.x <= c1.x + 4.0 ? 1 : (w.x > c1.x + 4.0 && w.x < c1.x + 9.0 ? 3 : (w.x > 26 ? same : 0));
+    });
+  auto render = [&](const Data& d) {
+    Frame f = d.MakeFrame();
+    f.Objects = { Threshold(1, 100, 1e9) };
+    Parallel(f, c1 - dvec3(30, 2, -1), c1, 4, 4, 32, 32, 0.0, 100.0);
+    RayCaster rc;
+    Image img = PrepareAndCast(rc, f);
+    CheckImage(rc, img);
+    return img;
+  };
+  const Image a = render(alone), b = render(crowded);
+  int hits = 0, moved = 0;
+  for (std::size_t p = 0; p < a.Label.size(); ++p)
+  {
+    if (a.Label[p] != 1)
+      continue;
+    ++hits;
+    bool equal = b.Label[p] == 1;
+    for (int k = 0; k < 3; ++k)
+      equal = equal && a.Position[3 * p + k] == b.Position[3 * p + k];
+    moved += !equal;
+  }
+  EXPECT_GT(hits, 500);
+  EXPECT_EQ(moved, 0) << "label " << same << " shares label 1's bit";
+}
+
 TEST(Tolerance, ScalingTheDataByAPowerOfTwoChangesNothing)
 {
   // Gray values and ranges times 2^-5 or 2^7: every interpolation, threshold and tolerance
