@@ -337,6 +337,8 @@ constexpr int kColorVolume = -2;
 /// Rule 3's search for the indicator's level beyond the first sample inside (LocateSurface):
 /// evaluations in one voxel, on top of the locator's own.
 constexpr int kLevelProbes = 4;
+/// How far (in smallest voxel edges) a shadow ray starts off its surface, along the normal.
+constexpr double kShadowOffset = 0.1;
 
 /// Whether the colour of voxel v lies in o's RGB ellipsoid (classical modes: the voxel's own
 /// colour, no interpolation).

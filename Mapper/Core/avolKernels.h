@@ -838,7 +838,7 @@ private:
     if (f.Settings.Shadows && !f.Lights.empty())
     {
       StageScope<Clock> scope(clock, StageShadows);
-      lit = this->Shadows(world, facing, this->Visibility.data(), clock, st);
+      lit = this->Shadows(world, facing, o, this->Visibility.data(), clock, st);
     }
     StageScope<Clock> scope(clock, StageShading);
     vec3 color = obj.Color;
@@ -861,16 +861,19 @@ private:
     return this->RgbAt(LocateCell(q, this->Dims)) / 255.f;
   }
 
-  /// Shadow transmittance of each light at a surface point: a ray toward the light through
-  /// the same reclassification; every drawn object it enters lets 1 - opacity through.
-  /// Returns `visibility` (one value per light).
+  /// Shadow transmittance of each light at a surface point of object o: a ray toward the
+  /// light through the same reclassification; every drawn object it enters lets 1 - opacity
+  /// through. Returns `visibility` (one value per light).
   template <class Clock>
-  const float* Shadows(const dvec3& world, const vec3& n, float* visibility, Clock& clock,
+  const float* Shadows(const dvec3& world, const vec3& n, std::uint16_t o, float* visibility, Clock& clock,
     Statistics& st) const
   {
     const Frame& f = this->RC.F;
-    // Leave the surface by a voxel along its normal, so the ray does not find it again.
-    const dvec3 from = world + this->Voxel * dvec3(n);
+    // Off the surface by a tenth of a voxel along its normal; a ray that still starts inside o
+    // (the surface's root tolerance) does not count that start as o's shadow. (It left by a
+    // whole voxel until 2026-12-17: shadows were short by 1 / tan of the light's elevation, and
+    // a blocker within a voxel of the surface cast none.)
+    const dvec3 from = world + (kShadowOffset * this->Voxel) * dvec3(n);
     for (std::size_t l = 0; l < f.Lights.size(); ++l)
     {
       visibility[l] = 1.f;
@@ -886,13 +889,19 @@ private:
       const Ray shadow = MakeShadowRay(this->RC, this->RC.DomainLo, this->RC.DomainHi, from, toLight,
         std::isfinite(distance) ? distance : 1e300);
       float& transmit = visibility[l];
-      auto block = [&](Sample*, Sample& cur, const Segment&) {
+      bool atFrom = false; // the segment starts at `from` (not at the volume or a clipping plane)
+      auto block = [&](Sample* prev, Sample& cur, const Segment&) {
+        if (!prev && atFrom && cur.Class == o)
+        {
+          return false;
+        }
         transmit *= 1.f - this->Objects[cur.Class].Opacity;
         return transmit < 1e-3f;
       };
       const std::uint64_t samples = st.Samples;
       for (int s = 0; s < shadow.NumberOfSegments; ++s)
       {
+        atFrom = s == 0 && shadow.Segments[0].T0 <= 0.0;
         if (this->MarchSegment(shadow, shadow.Segments[s], block, clock, st))
         {
           transmit = 0.f;

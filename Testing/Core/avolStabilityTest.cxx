@@ -2241,6 +2241,54 @@ TEST(Bounds, TinySampleDistanceIsRefusedNotCutShort)
 // with both objects drawn it always hits there (no crack); with one of them hidden, exactly
 // one of the two single-object images hits there (no overlap), and it is the one drawn.
 
+TEST(Bounds, AShadowStartsAtItsSurface)
+{
+  // A plane (gray 4 x >= 81.2: x = 20.3, facing -x) and in front of it a manual ridge one voxel
+  // thick (x in [18.5, 19.5], 0.8 to 1.8 voxel off the plane, y in [9.5, 14.5]), lit from 10
+  // degrees above the plane: the ridge's shadow on the plane covers y from 9.5 + 0.8 / tan 10
+  // to 14.5 + 1.8 / tan 10 = 24.7 (less the rounded corners of its indicator). Until 2026-12-17
+  // shadow rays left the surface by a voxel and passed over most of the ridge: the shadow
+  // ended at 14.5 + 0.8 / tan 10 = 19.0.
+  Data d(40, 40, 12);
+  d.FillIndex([](int i, int, int) { return 4.0 * i; },
+    [](int i, int j, int) -> std::int64_t { return i == 19 && j >= 10 && j <= 14 ? 2 : 1; });
+  Frame f = d.MakeFrame();
+  f.Objects = { Threshold(1, 81.2, 1e9), Manual(2) };
+  Parallel(f, dvec3(-10, 20, 6), dvec3(30, 20, 6), 13, 6, 104, 48, 0.0, 60.0);
+  const double e = glm::radians(10.0);
+  f.Lights.clear();
+  LightDesc light;
+  light.Direction = dvec3(-std::sin(e), -std::cos(e), 0.0);
+  light.SpecularColor = vec3(0.f);
+  f.Lights.push_back(light);
+  RayCaster rc;
+  const Image lit = PrepareAndCast(rc, f);
+  f.Settings.Shadows = true;
+  const Image shadowed = ExpectSkippingChangesNothing(rc, f);
+  int inside = 0, outside = 0, wrongInside = 0, wrongOutside = 0;
+  for (std::size_t p = 0; p < lit.Label.size(); ++p)
+  {
+    if (lit.Label[p] != 1 || shadowed.Label[p] != 1)
+      continue;
+    const double y = lit.Position[3 * p + 1];
+    const bool dark = shadowed.Color[4 * p] < lit.Color[4 * p];
+    if (y > 15.5 && y < 23.5)
+    {
+      ++inside;
+      wrongInside += !dark;
+    }
+    else if (y < 9.0 || y > 25.5)
+    {
+      ++outside;
+      wrongOutside += dark;
+    }
+  }
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(outside, 1000);
+  EXPECT_EQ(wrongInside, 0) << "lit points of the plane in the ridge's shadow";
+  EXPECT_EQ(wrongOutside, 0) << "shadowed points of the plane outside it";
+}
+
 TEST(Bounds, ShadowsOfManyLights)
 {
   // Forty directional lights, dark but the last, which lights the sphere from -x, where a
