@@ -443,6 +443,24 @@ void vtkAttributedObjectTable::SetMaterial(
   }
 }
 
+double* vtkAttributedObjectTable::GetRange(vtkIdType label)
+{
+  this->GetRange(label, this->Returned);
+  return this->Returned;
+}
+
+double* vtkAttributedObjectTable::GetColor(vtkIdType label)
+{
+  this->GetColor(label, this->Returned);
+  return this->Returned;
+}
+
+double* vtkAttributedObjectTable::GetMaterial(vtkIdType label)
+{
+  this->GetMaterial(label, this->Returned);
+  return this->Returned;
+}
+
 void vtkAttributedObjectTable::GetMaterial(vtkIdType label, double material[4]) const
 {
   const Entry* e = this->Find(label);

@@ -91,6 +91,11 @@ public:
   void SetMaterial(vtkIdType label, double ambient, double diffuse, double specular,
     double specularPower);
   void GetMaterial(vtkIdType label, double material[4]) const;
+  /// The same, returned (in Python: table.GetColor(1) gives (r, g, b)); the values stay until
+  /// the next of these calls.
+  double* GetRange(vtkIdType label) VTK_SIZEHINT(2);
+  double* GetColor(vtkIdType label) VTK_SIZEHINT(3);
+  double* GetMaterial(vtkIdType label) VTK_SIZEHINT(4);
   ///@}
 
   /// Shows or hides every object.
@@ -135,6 +140,7 @@ private:
 
   struct Internals;
   std::unique_ptr<Internals> Impl;
+  double Returned[4] = { 0, 0, 0, 0 }; // what GetRange/GetColor/GetMaterial(label) return
 #if !defined(__VTK_WRAP__)
   Entry* Find(vtkIdType label, const char* what);
   const Entry* Find(vtkIdType label) const;

@@ -280,7 +280,8 @@ public:
   ///@{
   /**
    * Picks the structure drawn at a display pixel of the renderer by the last Render: returns
-   * its label (0 also where no structure was drawn: GetPickedHit tells; -1 if this renderer
+   * its label (0 also where no structure was drawn, e.g. outside the viewport: GetPickedHit
+   * tells; -1 if this renderer
    * has no frame of this mapper yet, if the last frame failed, if the mapper has no input any
    * more, if the renderer's last frame did not draw this volume (hidden, removed, culled), or
    * if the mapper's last frame was drawn for another renderer: one mapper keeps the image of

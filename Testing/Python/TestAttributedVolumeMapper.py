@@ -94,6 +94,8 @@ check(len(table_errors) == 1, "the table reports a reversed range")
 r = [0.0, 0.0]
 table.GetRange(1, r)
 check(r == [100.0, 255.0], "the range is unchanged: %s" % r)
+check(table.GetRange(1) == (100.0, 255.0) and table.GetColor(1) == (1.0, 0.8, 0.6)
+      and len(table.GetMaterial(1)) == 4, "the getters also return their values (Python needed a list)")
 check(mapper.RenderToImage(ren, volume, 8, 8, image) == 1, "renders again after the fix")
 
 # Blend modes other than composite are refused, not ignored (the image was the composite one).
