@@ -174,7 +174,10 @@ private:
     s.CornerVolume = -1;
     s.Located = true;
     // A uniform macro-cell's one label fills the 4x4x4 of its samples too.
-    s.Ring = this->Wide && uniform == MacroCells::Mixed;
+    if (this->Ft.HasManual)
+    {
+      s.Ring = this->Wide && uniform == MacroCells::Mixed; // (read only with manual objects)
+    }
     if (uniform != MacroCells::Mixed)
     {
       const std::uint16_t o = this->RC.Lut[uniform];
