@@ -413,9 +413,7 @@ private:
       return std::numeric_limits<double>::infinity();
     }
     const dvec3 hit(f.OraclePosition[3 * pixel], f.OraclePosition[3 * pixel + 1], f.OraclePosition[3 * pixel + 2]);
-    // Rule 3 may put a surface up to a voxel beyond the first sample inside (LocateSurface).
-    const double len = glm::length(ray.Dir);
-    const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir) - (len > 0 ? 1.0 / len : 0.0);
+    const double t = glm::dot(hit - ray.WorldOrigin, ray.WorldDir);
     int cell[3];
     MacroCellOf(LocateCellInside(ray.Origin + t * ray.Dir, this->CellHi), cell);
     double lo[3], hi[3];
@@ -427,8 +425,12 @@ private:
     double t0 = -std::numeric_limits<double>::infinity(), t1 = t;
     // A sample earlier: t went through world coordinates and may lie a rounding beyond the
     // sample inside the object (an unbracketed root's hit is that sample itself, a cut face's
-    // is the segment's start), which the march must take as it would without the oracle.
-    return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, t) : t) - this->Dt;
+    // is the segment's start), which the march must take as it would without the oracle. And
+    // a voxel earlier than the hit: rule 3 may put it up to a voxel beyond the first sample
+    // inside (LocateSurface).
+    const double len = glm::length(ray.Dir);
+    const double back = t - (len > 0 ? 1.0 / len : 0.0);
+    return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, back) : back) - this->Dt;
   }
 
   /// An active macro-cell the march samples in, with what its samples need of it (read once
