@@ -335,10 +335,13 @@ constexpr double kGrazing = 0.2588;
 /// colour field, not from a gray volume or a label indicator).
 constexpr int kColorVolume = -2;
 /// Rule 3's search for the indicator's level beyond the first sample inside (LocateSurface):
-/// evaluations in one voxel, on top of the locator's own.
-constexpr int kLevelProbes = 4;
+/// evaluations at most (a quarter voxel apart), on top of the locator's own.
+constexpr int kLevelProbes = 16;
 /// How far (in smallest voxel edges) a shadow ray starts off its surface, along the normal.
 constexpr double kShadowOffset = 0.1;
+/// How far off its surface (along the normal, in smallest voxel edges) an object casts no
+/// shadow on that surface (Reclassifier::Shadows).
+constexpr double kShadowOwnBand = 2.0;
 
 /// Whether the colour of voxel v lies in o's RGB ellipsoid (classical modes: the voxel's own
 /// colour, no interpolation).

@@ -426,10 +426,10 @@ private:
     // A sample earlier: t went through world coordinates and may lie a rounding beyond the
     // sample inside the object (an unbracketed root's hit is that sample itself, a cut face's
     // is the segment's start), which the march must take as it would without the oracle. And
-    // a voxel earlier than the hit: rule 3 may put it up to a voxel beyond the first sample
-    // inside (LocateSurface).
+    // before the hit by rule 3's reach: it may put a surface up to 0.25 kLevelProbes voxels
+    // beyond the first sample inside (LocateSurface).
     const double len = glm::length(ray.Dir);
-    const double back = t - (len > 0 ? 1.0 / len : 0.0);
+    const double back = t - (len > 0 ? 0.25 * kLevelProbes / len : 0.0);
     return (ClipToBox(ray.Origin, ray.Dir, ray.InvDir, lo, hi, t0, t1) ? std::min(t0, back) : back) - this->Dt;
   }
 
@@ -874,10 +874,13 @@ private:
     Statistics& st) const
   {
     const Frame& f = this->RC.F;
-    // Off the surface by a tenth of a voxel along its normal; a ray that still starts inside o
-    // (the surface's root tolerance) does not count that start as o's shadow. (It left by a
-    // whole voxel until 2026-12-17: shadows were short by 1 / tan of the light's elevation, and
-    // a blocker within a voxel of the surface cast none.)
+    // Off the surface by a tenth of a voxel along its normal, and o itself casts no shadow
+    // within kShadowOwnBand voxels of the surface (along the normal): its class region is
+    // bumpier than its surface (rule 3's cells that hold the label reach up to about a voxel
+    // beyond the level on an oblique plane; a manual object's trilinear level set), and a ray
+    // that leaves it would run into the next bump. (The ray left by a whole voxel until
+    // 2026-12-17: shadows were short by 1 / tan of the light's elevation, and a blocker within a
+    // voxel of the surface cast none.)
     const dvec3 from = world + (kShadowOffset * this->Voxel) * dvec3(n);
     for (std::size_t l = 0; l < f.Lights.size(); ++l)
     {
@@ -894,9 +897,11 @@ private:
       const Ray shadow = MakeShadowRay(this->RC, this->RC.DomainLo, this->RC.DomainHi, from, toLight,
         std::isfinite(distance) ? distance : 1e300);
       float& transmit = visibility[l];
-      bool atFrom = false; // the segment starts at `from` (not at the volume or a clipping plane)
-      auto block = [&](Sample* prev, Sample& cur, const Segment&) {
-        if (!prev && atFrom && cur.Class == o)
+      // Height above the surface per unit of the ray (world), and the band where o is ignored.
+      const double rise = glm::dot(dvec3(n), toLight), band = (kShadowOwnBand - kShadowOffset) * this->Voxel;
+      const double dd = glm::dot(shadow.Dir, shadow.Dir);
+      auto block = [&](Sample*, Sample& cur, const Segment&) {
+        if (cur.Class == o && glm::dot(cur.P - shadow.Origin, shadow.Dir) / dd * rise < band)
         {
           return false;
         }
@@ -906,7 +911,6 @@ private:
       const std::uint64_t samples = st.Samples;
       for (int s = 0; s < shadow.NumberOfSegments; ++s)
       {
-        atFrom = s == 0 && shadow.Segments[0].T0 <= 0.0;
         if (this->MarchSegment(shadow, shadow.Segments[s], block, clock, st))
         {
           transmit = 0.f;
@@ -1024,22 +1028,27 @@ private:
       // 2x2x2 neighbourhood (a cell face), and the indicator reaches the level farther on.
       // The surface is there, as where the two samples bracket it: one surface at any sample
       // phase (else it was the first sample inside, anywhere in the band between the face and
-      // the level). Probed in quarter voxels up to a voxel beyond cur (kLevelProbes), within
-      // the segment and within o's range. (The refining locators only: the paper's linear
+      // the level). Probed in quarter voxels (kLevelProbes, up to 4 voxels beyond cur: the
+      // band is about half a voxel deep along the normal, 0.5 / cos of the incidence along the
+      // ray), within the segment, within o's range and while o's label is in the
+      // neighbourhood (its indicator above 0). (The refining locators only: the paper's linear
       // step has no evaluations to spend, and its roots depend on the phase anyway.)
-      const double step = 1.0 / (kLevelProbes * segLen);
+      const double step = 0.25 / segLen;
       const double dd = glm::dot(ray.Dir, ray.Dir);
       const double tPrev = glm::dot(prev.P - ray.Origin, ray.Dir) / dd, tCur = glm::dot(cur.P - ray.Origin, ray.Dir) / dd;
-      const double sEnd = std::min(1.0 + 1.0 / segLen, tCur > tPrev ? (tEnd - tPrev) / (tCur - tPrev) : 1.0);
+      const double sEnd =
+        std::min(1.0 + 0.25 * kLevelProbes / segLen, tCur > tPrev ? (tEnd - tPrev) / (tCur - tPrev) : 1.0);
       double fa = f1;
       for (double a = 1.0, b = std::min(1.0 + step, sEnd); b > a; a = b, b = std::min(b + step, sEnd))
       {
         const double fb = fieldAt(b);
         ++st.RefinementSteps;
         const bool ranged = !colour && !(this->Ft.HasManual && obj.Manual);
-        if (ranged && !InRange(obj, this->GrayAt(this->VolumeOf(obj), LocateCellInside(p0 + b * seg, this->CellHi), st)))
+        if (!(fb > -this->AttributeLevel) ||
+          (ranged && !InRange(obj, this->GrayAt(this->VolumeOf(obj), LocateCellInside(p0 + b * seg, this->CellHi), st))) ||
+          (colour && this->ColorField(LocateCellInside(p0 + b * seg, this->CellHi), obj) < 0.f))
         {
-          break; // o's range ends first
+          break; // o's label, range or ellipsoid ends first
         }
         if (fb >= 0)
         {

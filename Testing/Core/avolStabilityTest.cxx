@@ -858,6 +858,43 @@ TEST(Plateau, LabelsEndingInsideTheRangeGiveOneSurfaceAtEveryPhase)
   }
 }
 
+TEST(Plateau, LabelsEndingInsideTheRangeSeenAtGrazingIncidence)
+{
+  // The scene above (label 2 from x = 22 after label 0, its range holding every value there)
+  // seen at 70 and 80 degrees from the plane's normal: the band between the cell face where the
+  // class begins and the level, half a voxel deep, is 1.5 and 2.9 voxels long along the ray.
+  // The surface is still the level x = 21.5 (a search of one voxel along the ray left half of
+  // the hits at 70 degrees on the first sample inside, half a voxel before).
+  Data d(40, 40, 12);
+  d.FillIndex([](int i, int, int) { return 4.0 * i; }, [](int i, int, int) { return i >= 22 ? 2 : 0; });
+  for (double incidence : { 70.0, 80.0 })
+  {
+    for (double dt : { 0.5, 0.25 })
+    {
+      SCOPED_TRACE("incidence " + std::to_string(incidence) + ", dt " + std::to_string(dt));
+      const double a = glm::radians(incidence);
+      const dvec3 dir = glm::normalize(dvec3(std::cos(a), std::sin(a), 0.05));
+      const dvec3 target(21.5, 18, 6); // (the level within the volume along every ray)
+      Frame f = d.MakeFrame();
+      f.Objects = { Threshold(2, 81.2, 200) };
+      f.Settings.SampleDistance = dt;
+      Parallel(f, target - 40.0 * dir, target, 3, 3, 16, 16, 0.0, 80.0);
+      RayCaster rc;
+      const Image img = ExpectSkippingChangesNothing(rc, f);
+      int hits = 0;
+      for (std::size_t p = 0; p < img.Label.size(); ++p)
+      {
+        const dvec3 x(img.Position[3 * p], img.Position[3 * p + 1], img.Position[3 * p + 2]);
+        if (img.Label[p] != 2 || x.y < 1 || x.z < 1 || x.z > 10)
+          continue; // (a cut face of the volume)
+        ++hits;
+        EXPECT_NEAR(x.x, 21.5, 1.1e-3) << "pixel " << p << " y " << x.y << " z " << x.z;
+      }
+      EXPECT_GT(hits, 150);
+    }
+  }
+}
+
 TEST(Plateau, GrayEqualToTheThresholdAtASampleAndAtTheRayStart)
 {
   // g = 10 x along x: the ray from x = -5 with dt = 0.5 samples x = 0, 0.5, 1, ... exactly, so
@@ -2287,6 +2324,61 @@ TEST(Bounds, AShadowStartsAtItsSurface)
   EXPECT_GT(outside, 1000);
   EXPECT_EQ(wrongInside, 0) << "lit points of the plane in the ridge's shadow";
   EXPECT_EQ(wrongOutside, 0) << "shadowed points of the plane outside it";
+}
+
+TEST(Bounds, AnObjectDoesNotShadowItselfFromItsBumpyClassRegion)
+{
+  // A half-space of label 2 tilted by 20 degrees, gray 100 everywhere: as a threshold object
+  // (range [50, 150]) its surface is rule 3's indicator level and its class region the
+  // staircase of cells holding the label; as a manual object, its trilinear level set. Lit
+  // from 10 to 40 degrees above its own plane it casts no shadow on itself from those bumps
+  // (shadow rays that started a tenth of a voxel off the surface ran into the next one: up to
+  // 700 of 1024 pixels shadowed when only a start inside the object itself was ignored).
+  const dvec3 n(std::cos(glm::radians(20.0)), std::sin(glm::radians(20.0)), 0.0), c(20.2, 20.3, 6.1);
+  const dvec3 tangent(-n.y, n.x, 0.0);
+  Data d(40, 40, 12);
+  d.FillIndex([](int, int, int) { return 100.0; },
+    [&](int i, int j, int k) -> std::int64_t { return glm::dot(dvec3(i, j, k) - c, n) > 0 ? 2 : 0; });
+  for (bool manual : { false, true })
+  {
+    for (double elevation : { 10.0, 20.0, 40.0 })
+    {
+      SCOPED_TRACE(std::string(manual ? "manual" : "rule 3") + ", light " + std::to_string(elevation) + " degrees above");
+      Frame f = d.MakeFrame();
+      f.Objects = { manual ? Manual(2) : Threshold(2, 50, 150) };
+      Parallel(f, c - 30.0 * n, c, 6, 3, 32, 16, 0.0, 60.0);
+      const double e = glm::radians(elevation);
+      f.Lights.clear();
+      LightDesc light;
+      light.Direction = glm::normalize(-std::sin(e) * n + std::cos(e) * tangent);
+      light.SpecularColor = vec3(0.f);
+      f.Lights.push_back(light);
+      RayCaster rc;
+      const Image lit = PrepareAndCast(rc, f);
+      f.Settings.Shadows = true;
+      const Image shadowed = ExpectSkippingChangesNothing(rc, f);
+      int hits = 0, dark = 0;
+      for (std::size_t p = 0; p < lit.Label.size(); ++p)
+      {
+        if (lit.Label[p] != 2)
+          continue;
+        ++hits;
+        dark += shadowed.Color[4 * p] < lit.Color[4 * p];
+      }
+      EXPECT_GT(hits, 400);
+      if (!manual && elevation < 30)
+      {
+        // Rule 3's surface here is the indicator's level over a voxel staircase: beveled
+        // steps, whose risers (a voxel high every 2.7 voxels) do shadow the treads' far ends at
+        // a grazing light, as the drawn geometry should (4 columns of 32 at 10 degrees).
+        EXPECT_LE(dark, hits / 6);
+      }
+      else
+      {
+        EXPECT_EQ(dark, 0);
+      }
+    }
+  }
 }
 
 TEST(Bounds, ShadowsOfManyLights)
