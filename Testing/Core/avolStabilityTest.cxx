@@ -2278,6 +2278,21 @@ TEST(Bounds, TinySampleDistanceIsRefusedNotCutShort)
 // with both objects drawn it always hits there (no crack); with one of them hidden, exactly
 // one of the two single-object images hits there (no overlap), and it is the one drawn.
 
+/// Renders f under one white directional light toward `toLight` without and with shadows (the
+/// latter also without skipping, expected equal); returns { unshadowed, shadowed }.
+std::pair<Image, Image> LitAndShadowed(Frame f, const dvec3& toLight)
+{
+  f.Lights.clear();
+  LightDesc light;
+  light.Direction = toLight;
+  light.SpecularColor = vec3(0.f);
+  f.Lights.push_back(light);
+  RayCaster rc;
+  Image lit = PrepareAndCast(rc, f);
+  f.Settings.Shadows = true;
+  return { std::move(lit), ExpectSkippingChangesNothing(rc, f) };
+}
+
 TEST(Bounds, AShadowStartsAtItsSurface)
 {
   // A plane (gray 4 x >= 81.2: x = 20.3, facing -x) and in front of it a manual ridge one voxel
@@ -2293,15 +2308,7 @@ TEST(Bounds, AShadowStartsAtItsSurface)
   f.Objects = { Threshold(1, 81.2, 1e9), Manual(2) };
   Parallel(f, dvec3(-10, 20, 6), dvec3(30, 20, 6), 13, 6, 104, 48, 0.0, 60.0);
   const double e = glm::radians(10.0);
-  f.Lights.clear();
-  LightDesc light;
-  light.Direction = dvec3(-std::sin(e), -std::cos(e), 0.0);
-  light.SpecularColor = vec3(0.f);
-  f.Lights.push_back(light);
-  RayCaster rc;
-  const Image lit = PrepareAndCast(rc, f);
-  f.Settings.Shadows = true;
-  const Image shadowed = ExpectSkippingChangesNothing(rc, f);
+  const auto [lit, shadowed] = LitAndShadowed(f, dvec3(-std::sin(e), -std::cos(e), 0.0));
   int inside = 0, outside = 0, wrongInside = 0, wrongOutside = 0;
   for (std::size_t p = 0; p < lit.Label.size(); ++p)
   {
@@ -2348,15 +2355,7 @@ TEST(Bounds, AnObjectDoesNotShadowItselfFromItsBumpyClassRegion)
       f.Objects = { manual ? Manual(2) : Threshold(2, 50, 150) };
       Parallel(f, c - 30.0 * n, c, 6, 3, 32, 16, 0.0, 60.0);
       const double e = glm::radians(elevation);
-      f.Lights.clear();
-      LightDesc light;
-      light.Direction = glm::normalize(-std::sin(e) * n + std::cos(e) * tangent);
-      light.SpecularColor = vec3(0.f);
-      f.Lights.push_back(light);
-      RayCaster rc;
-      const Image lit = PrepareAndCast(rc, f);
-      f.Settings.Shadows = true;
-      const Image shadowed = ExpectSkippingChangesNothing(rc, f);
+      const auto [lit, shadowed] = LitAndShadowed(f, glm::normalize(-std::sin(e) * n + std::cos(e) * tangent));
       int hits = 0, dark = 0;
       for (std::size_t p = 0; p < lit.Label.size(); ++p)
       {
