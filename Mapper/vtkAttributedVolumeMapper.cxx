@@ -95,7 +95,6 @@ struct ArrayView
   vtkMTimeType HolderTime = 0; // of the image holding Source
   vtkSmartPointer<vtkDataArray> Converted;
   vtkDataArray* Read = nullptr; // what the view points into: Source or Converted
-  int Component = 0;
   double Offset = 0;               // gray values: Read = (Source - Offset) x Scale
   double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
@@ -144,7 +143,7 @@ struct ArrayView
     this->Converted->SetNumberOfTuples(n);
     for (vtkIdType i = 0; i < n; ++i)
     {
-      this->Converted->SetTuple1(i, scale * (this->Source->GetComponent(i, this->Component) - offset));
+      this->Converted->SetTuple1(i, scale * (this->Source->GetComponent(i, 0) - offset));
     }
     this->Read = this->Converted;
     this->Offset = offset;
@@ -163,7 +162,7 @@ struct ArrayView
     std::vector<std::int64_t> values(static_cast<std::size_t>(n));
     for (vtkIdType i = 0; i < n; ++i)
     {
-      values[std::size_t(i)] = static_cast<std::int64_t>(this->Source->GetComponent(i, this->Component));
+      values[std::size_t(i)] = static_cast<std::int64_t>(this->Source->GetComponent(i, 0));
     }
     std::vector<std::int64_t> ranks = values;
     std::sort(ranks.begin(), ranks.end());
@@ -324,8 +323,7 @@ bool InPlaceLabel(int type, avol::LabelType& out)
 void SetView(const ArrayView& a, const int dims[3], const void*& data, int outDims[3], avol::index_t inc[3])
 {
   const int nc = a.Read == a.Source ? a.Source->GetNumberOfComponents() : 1;
-  const int comp = a.Read == a.Source ? a.Component : 0;
-  data = static_cast<const char*>(a.Read->GetVoidPointer(0)) + comp * a.Read->GetDataTypeSize();
+  data = a.Read->GetVoidPointer(0);
   for (int k = 0; k < 3; ++k)
   {
     outDims[k] = dims[k];

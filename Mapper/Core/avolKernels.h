@@ -302,9 +302,7 @@ private:
     }
     std::uint16_t distinct[64];
     int n = 0;
-    for (int c = 0; c < 8; ++c)
-    {
-      const std::uint16_t o = s.Nb[c];
+    auto add = [&distinct, &n](std::uint16_t o) {
       bool seen = o == 0;
       for (int k = 0; k < n && !seen; ++k)
       {
@@ -314,21 +312,15 @@ private:
       {
         distinct[n++] = o;
       }
+      return false;
+    };
+    for (int c = 0; c < 8; ++c)
+    {
+      add(s.Nb[c]);
     }
     if (ring)
     {
-      this->ForEachRingManual(s.C.Base, [&](std::uint16_t o) {
-        bool seen = false;
-        for (int k = 0; k < n && !seen; ++k)
-        {
-          seen = distinct[k] == o;
-        }
-        if (!seen)
-        {
-          distinct[n++] = o;
-        }
-        return false;
-      });
+      this->ForEachRingManual(s.C.Base, add);
     }
     std::uint16_t candidates[64];
     int count = 0;
@@ -1038,12 +1030,12 @@ private:
       const double tPrev = glm::dot(prev.P - ray.Origin, ray.Dir) / dd, tCur = glm::dot(cur.P - ray.Origin, ray.Dir) / dd;
       const double sEnd =
         std::min(1.0 + 0.25 * kLevelProbes / segLen, tCur > tPrev ? (tEnd - tPrev) / (tCur - tPrev) : 1.0);
+      const bool ranged = !colour && !(this->Ft.HasManual && obj.Manual);
       double fa = f1;
       for (double a = 1.0, b = std::min(1.0 + step, sEnd); b > a; a = b, b = std::min(b + step, sEnd))
       {
         const double fb = fieldAt(b);
         ++st.RefinementSteps;
-        const bool ranged = !colour && !(this->Ft.HasManual && obj.Manual);
         if (!(fb > -this->AttributeLevel) ||
           (ranged && !InRange(obj, this->GrayAt(this->VolumeOf(obj), LocateCellInside(p0 + b * seg, this->CellHi), st))) ||
           (colour && this->ColorField(LocateCellInside(p0 + b * seg, this->CellHi), obj) < 0.f))
@@ -1081,7 +1073,6 @@ private:
       switch (set.Locator)
       {
         case SurfaceLocator::None:
-          r.S = 1;
           break;
         case SurfaceLocator::Linear:
           r.S = LinearRoot(fLo, fHi);
@@ -1185,15 +1176,13 @@ private:
     return p0 + (lo + r.S * (hi - lo)) * seg;
   }
 
-  /// Calls visit(o) for each manual object (not a colour one) whose label is among the 56
-  /// voxels of the 4x4x4 around the cell of base voxel `base` (clamped like Gather64) that are
-  /// not its 8 corners, until visit returns true; returns whether one did. The candidates of
-  /// WideIndicator.
+  /// Calls visit(n, object) for the 64 voxels of the 4x4x4 around the cell of base voxel
+  /// `base` (clamped like Gather64; n = i + 4 j + 16 k) until visit returns true; returns
+  /// whether one did. idx receives the clamped voxel indices along each axis.
   template <class Visit>
-  bool ForEachRingManual(const int base[3], Visit&& visit) const
+  bool ForEachBlockObject(const int base[3], int idx[3][4], Visit&& visit) const
   {
     const LabelView& lv = this->RC.F.Labels;
-    int idx[3][4];
     for (int a = 0; a < 3; ++a)
     {
       for (int i = 0; i < 4; ++i)
@@ -1201,20 +1190,15 @@ private:
         idx[a][i] = std::min(std::max(base[a] - 1 + i, 0), lv.Dims[a] - 1);
       }
     }
+    int n = 0;
     for (int k = 0; k < 4; ++k)
     {
       for (int j = 0; j < 4; ++j)
       {
         const L* row = this->Labels + idx[2][k] * lv.Inc[2] + idx[1][j] * lv.Inc[1];
-        for (int i = 0; i < 4; ++i)
+        for (int i = 0; i < 4; ++i, ++n)
         {
-          if ((i == 1 || i == 2) && (j == 1 || j == 2) && (k == 1 || k == 2))
-          {
-            continue; // a corner of the cell: the 2x2x2 neighbourhood's own candidates
-          }
-          const std::uint16_t o = ObjectOf(this->RC, row[idx[0][i] * lv.Inc[0]]);
-          const RayCaster::Object& obj = this->Objects[o];
-          if (o && obj.Manual && !obj.ColorClass && visit(o))
+          if (visit(n, ObjectOf(this->RC, row[idx[0][i] * lv.Inc[0]])))
           {
             return true;
           }
@@ -1224,29 +1208,27 @@ private:
     return false;
   }
 
+  /// Calls visit(o) for each manual object (not a colour one) whose label is among the 56
+  /// voxels of the 4x4x4 around the cell of base voxel `base` that are not its 8 corners, until
+  /// visit returns true; returns whether one did. The candidates of WideIndicator.
+  template <class Visit>
+  bool ForEachRingManual(const int base[3], Visit&& visit) const
+  {
+    int idx[3][4];
+    return this->ForEachBlockObject(base, idx, [&](int n, std::uint16_t o) {
+      const int i = n & 3, j = (n >> 2) & 3, k = n >> 4;
+      const bool corner = (i == 1 || i == 2) && (j == 1 || j == 2) && (k == 1 || k == 2);
+      return !corner && o && this->Objects[o].Manual && !this->Objects[o].ColorClass && visit(o);
+    });
+  }
+
   /// The 4x4x4 block of o's binary indicator around a cell (clamped like Gather64).
   void IndicatorBlock(const Cell& c, std::uint16_t o, float block[64], int idx[3][4]) const
   {
-    const LabelView& lv = this->RC.F.Labels;
-    for (int a = 0; a < 3; ++a)
-    {
-      for (int i = 0; i < 4; ++i)
-      {
-        idx[a][i] = std::min(std::max(c.Base[a] - 1 + i, 0), lv.Dims[a] - 1);
-      }
-    }
-    int n = 0;
-    for (int k = 0; k < 4; ++k)
-    {
-      for (int j = 0; j < 4; ++j)
-      {
-        const L* row = this->Labels + idx[2][k] * lv.Inc[2] + idx[1][j] * lv.Inc[1];
-        for (int i = 0; i < 4; ++i)
-        {
-          block[n++] = ObjectOf(this->RC, row[idx[0][i] * lv.Inc[0]]) == o ? 1.f : 0.f;
-        }
-      }
-    }
+    this->ForEachBlockObject(c.Base, idx, [&](int n, std::uint16_t x) {
+      block[n] = x == o ? 1.f : 0.f;
+      return false;
+    });
   }
 
   /// The outward world normal of o's surface at x: the gray-level gradient of the classifying

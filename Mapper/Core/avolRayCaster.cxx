@@ -357,11 +357,11 @@ std::string RayCaster::Prepare(const Frame& frame)
   // The classifiable bits of manual objects also depend on WideIndicator (kernels'
   // ComputeCellBits): computed afresh when it changes.
   const bool wide = WideIndicator(frame.Settings);
-  if (wide != this->BitsWide && !tableChanged && !dataChanged)
+  if (wide != this->BitsWide)
   {
     this->Cells.ResetCellBits();
+    this->BitsWide = wide;
   }
-  this->BitsWide = wide;
   if (tableChanged || dataChanged)
   {
     this->Cells.Activate(withPlaceholder);
@@ -370,15 +370,13 @@ std::string RayCaster::Prepare(const Frame& frame)
     // Each object's gray range where its label is (ObjectGrayRanges), NaN where it has none:
     // scanned again only when the data or which labels are objects on which volume change (not
     // for a colour, a range or a visibility).
-    std::vector<int> volumeOf(withPlaceholder.size(), -1);
-    for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
-    {
-      volumeOf[o] = withPlaceholder[o].Manual || withPlaceholder[o].ColorClass ? -1 : withPlaceholder[o].Volume;
-    }
+    std::vector<int> volumeOf(withPlaceholder.size(), -1); // -1: no gray range (manual, colour)
     std::vector<std::int64_t> key = { lv.Range[0], lv.Range[1] };
     for (std::size_t o = 1; o < withPlaceholder.size(); ++o)
     {
-      key.push_back(withPlaceholder[o].Label);
+      const ObjectDesc& d = withPlaceholder[o];
+      volumeOf[o] = d.Manual || d.ColorClass ? -1 : d.Volume;
+      key.push_back(d.Label);
       key.push_back(volumeOf[o]);
     }
     if (dataChanged || key != this->RangesFor)
