@@ -361,7 +361,25 @@ inline bool VoxelColorInside(const RayCaster& rc, const RayCaster::Object& o, co
 inline float FlatBound(const float* v, int n, float global)
 {
   float m = 0;
-  for (int i = 0; i < n; ++i)
+  int i = 0;
+#if defined(__SSE2__)
+  // Four lanes: MAXPS(a, m) is a > m ? a : m, lane by lane (NaN ignored the same way), and the
+  // largest of the lanes' maxima is the largest of all, exactly. (The scalar chain of
+  // compare-and-select over a gradient's 64 values was 2 % of a head frame.)
+  const __m128 magnitude = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  __m128 lanes = _mm_setzero_ps();
+  for (; i + 4 <= n; i += 4)
+  {
+    lanes = _mm_max_ps(_mm_and_ps(_mm_loadu_ps(v + i), magnitude), lanes);
+  }
+  float lane[4];
+  _mm_storeu_ps(lane, lanes);
+  for (float a : lane)
+  {
+    m = a > m ? a : m;
+  }
+#endif
+  for (; i < n; ++i)
   {
     const float a = std::fabs(v[i]);
     m = a > m ? a : m; // (NaN ignored)

@@ -137,6 +137,17 @@ private:
   // The shadow transmittance of each light at the surface being shaded (with shadows). One
   // kernel object renders one tile on one thread: its own scratch, allocated once per tile.
   mutable std::vector<float> Visibility;
+  // The 4x4x4 gray block of the last gradient (cubic or central differences) and its flat
+  // bound: neighbouring pixels' surface points share a cell at about two pixels per voxel.
+  struct GradientBlock
+  {
+    int Volume = -1;
+    int Base[3] = { 0, 0, 0 };
+    float Values[64];
+    int Idx[3][4];
+    float Flat = 0;
+  };
+  mutable GradientBlock LastGradient;
 
   int VolumeOf(const RayCaster::Object& o) const { return this->Ft.MultiVolume ? o.Volume : 0; }
 
@@ -1260,18 +1271,23 @@ private:
       float flat;
       if (cubic || cd)
       {
-        float block[64];
-        int idx[3][4];
-        Gather64(this->Gray[volume], f.Gray[volume].Dims, f.Gray[volume].Inc, c.Base, block, idx);
+        GradientBlock& b = this->LastGradient;
+        if (b.Volume != volume || b.Base[0] != c.Base[0] || b.Base[1] != c.Base[1] || b.Base[2] != c.Base[2])
+        {
+          Gather64(this->Gray[volume], f.Gray[volume].Dims, f.Gray[volume].Inc, c.Base, b.Values, b.Idx);
+          b.Flat = FlatBound(b.Values, 64, this->RC.FlatGradient[volume]);
+          b.Volume = volume;
+          std::copy(c.Base, c.Base + 3, b.Base);
+        }
         if (cd)
         {
-          grad = CentralDifferenceGradient(block, idx, c.Frac);
+          grad = CentralDifferenceGradient(b.Values, b.Idx, c.Frac);
         }
         else
         {
-          BSpline(block, c.Frac, &grad);
+          BSpline(b.Values, c.Frac, &grad);
         }
-        flat = FlatBound(block, 64, this->RC.FlatGradient[volume]);
+        flat = b.Flat;
       }
       else
       {

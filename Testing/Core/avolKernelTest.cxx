@@ -740,6 +740,53 @@ TEST(Sphere, ClassicalModesClassifyEachObjectOnItsOwnVolume)
   }
 }
 
+TEST(Sphere, NormalsDoNotDependOnThePixelsRenderedBefore)
+{
+  // The kernel keeps the last gradient's 4x4x4 gray block for the next surface point in the
+  // same cell (neighbouring pixels, about two a voxel). Two halves of the sphere (by y) are
+  // two objects classified on two volumes whose gradients differ (the second tilted along z):
+  // along a row the rays cross from one to the other within a cell. Tiles of one pixel (no
+  // block carried over) must give the very normals of 16-pixel tiles.
+  SphereScene scene;
+  Frame f = scene.View(96);
+  const int n = scene.V.Dims[0];
+  std::vector<std::uint8_t> tilted(scene.V.Gray.size()), labels(scene.V.Labels.size());
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const std::size_t v = scene.V.Index(i, j, k);
+        tilted[v] = std::uint8_t(std::min(255, std::max(0, int(scene.V.Gray[v]) + 4 * (k - 24))));
+        labels[v] = scene.V.Labels[v] ? (j < 24 ? 1 : 2) : 0;
+      }
+  f.Labels.Data = labels.data();
+  f.Labels.Range[1] = 2;
+  f.NumberOfVolumes = 2;
+  f.Gray[1] = f.Gray[0];
+  f.Gray[1].Data = tilted.data();
+  const auto range = std::minmax_element(tilted.begin(), tilted.end());
+  f.Gray[1].Range[0] = *range.first;
+  f.Gray[1].Range[1] = *range.second;
+  ObjectDesc second = Threshold(2, 100, 255);
+  second.Volume = 1;
+  f.Objects.push_back(second);
+  RayCaster rc;
+  ASSERT_EQ(rc.Prepare(f), "");
+  const Image tiled = avol::test::Render(rc, 16, false);
+  const Image single = avol::test::Render(rc, 1, true);
+  EXPECT_EQ(tiled.Normal, single.Normal);
+  EXPECT_EQ(tiled.Label, single.Label);
+  // Both objects are seen, side by side in some row.
+  int borders = 0;
+  for (int y = 0; y < f.Height; ++y)
+    for (int x = 1; x < f.Width; ++x)
+    {
+      const std::size_t p = std::size_t(y) * f.Width + x;
+      borders += tiled.Label[p] && tiled.Label[p - 1] && tiled.Label[p] != tiled.Label[p - 1];
+    }
+  EXPECT_GT(borders, 10);
+}
+
 TEST(Prepare, RejectsBadFramesWithAMessage)
 {
   SphereScene scene;
