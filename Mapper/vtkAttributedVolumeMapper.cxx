@@ -359,8 +359,65 @@ struct vtkAttributedVolumeMapper::Internals
   vtkRenderer* DrawnFor = nullptr;
   int DrawnViewport[4] = { 0, 0, 0, 0 }; // x, y, width, height in display pixels
   int DrawnSize[2] = { 0, 0 };
-  double SecondsPerRay = 0; // running estimate from full frames, for the interactive LOD
-  double Overhead = 0;      // the renderer's time beyond our rays (display, frame set-up), seconds
+  double SecondsPerRay = 0; // running estimate from the frames drawn, for the interactive LOD
+
+  // The render window's frames (its StartEvent to its EndEvent: every renderer and prop, our
+  // image's drawing, the swap), for the interactive image sample distance: what a window
+  // frame that drew the volume spent beyond its rays does not shrink with the rays.
+  vtkWeakPointer<vtkRenderWindow> TimedWindow;
+  unsigned long WindowTags[2] = { 0, 0 };
+  std::chrono::steady_clock::time_point WindowFrameStart;
+  bool InWindowFrame = false;   // between the window's StartEvent and EndEvent
+  double RaySecondsInFrame = 0; // our rays' time in this window frame (every render of it)
+  bool DrewInFrame = false;
+  double WindowOverhead = 0; // seconds beyond our rays in the last window frame that drew
+
+  void TimeWindow(vtkRenderWindow* window)
+  {
+    if (this->TimedWindow == window)
+    {
+      return;
+    }
+    this->UntimeWindow();
+    if (!window)
+    {
+      return;
+    }
+    vtkNew<vtkCallbackCommand> started, ended;
+    started->SetClientData(this);
+    started->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* in = static_cast<Internals*>(self);
+      in->WindowFrameStart = std::chrono::steady_clock::now();
+      in->InWindowFrame = true;
+      in->RaySecondsInFrame = 0;
+      in->DrewInFrame = false;
+    });
+    ended->SetClientData(this);
+    ended->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* in = static_cast<Internals*>(self);
+      if (in->InWindowFrame && in->DrewInFrame)
+      {
+        const double frame =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - in->WindowFrameStart).count();
+        in->WindowOverhead = std::max(frame - in->RaySecondsInFrame, 0.0);
+      }
+      in->InWindowFrame = false;
+    });
+    this->WindowTags[0] = window->AddObserver(vtkCommand::StartEvent, started);
+    this->WindowTags[1] = window->AddObserver(vtkCommand::EndEvent, ended);
+    this->TimedWindow = window;
+    this->InWindowFrame = false; // (this frame started before the observers)
+  }
+  void UntimeWindow()
+  {
+    if (this->TimedWindow)
+    {
+      this->TimedWindow->RemoveObserver(this->WindowTags[0]);
+      this->TimedWindow->RemoveObserver(this->WindowTags[1]);
+    }
+    this->TimedWindow = nullptr;
+    this->InWindowFrame = false;
+  }
   // The frames DrawnFor has started (its StartEvent), and the one the image was drawn in: a
   // later frame that did not draw this volume (hidden, removed, culled) left nothing of it
   // on screen to pick.
@@ -473,6 +530,7 @@ struct vtkAttributedVolumeMapper::Internals
   ~Internals()
   {
     this->Unwatch();
+    this->UntimeWindow();
     this->Undefer();
   }
 };
@@ -1564,17 +1622,13 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   double isd = this->ImageSampleDistance;
   vtkRenderWindow* window = ren->GetRenderWindow();
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
-  if (impl.DrawnFor == ren && ren->GetLastRenderTimeInSeconds() > this->LastRenderTime)
-  {
-    // The renderer's last frame beyond our rays: drawing the image, the frame's set-up, the
-    // other props. It does not shrink with the image sample distance as the rays do.
-    impl.Overhead = ren->GetLastRenderTimeInSeconds() - this->LastRenderTime;
-  }
+  impl.TimeWindow(window);
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {
-    // Interaction: as many rays as fit into 75% of 1 / rate after the overhead (the rest: the
-    // window's own work and the estimates' lag of one frame).
-    const double budget = std::max(0.75 / rate - impl.Overhead, 0.15 / rate);
+    // Interaction: as many rays as fit into 90% of 1 / rate after the last window frame's
+    // work beyond our rays (the rest: the estimates' lag of one frame, the machine's noise);
+    // at least 15% of it, when the window alone takes about its whole frame.
+    const double budget = std::max(0.9 / rate - impl.WindowOverhead, 0.15 / rate);
     const double rays = budget / impl.SecondsPerRay;
     const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
     isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
@@ -1665,9 +1719,16 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     impl.DrawnSize[0] = width;
     impl.DrawnSize[1] = height;
     // Time per ray, smoothed, for the interactive image sample distance.
+    impl.RaySecondsInFrame += this->LastRenderTime;
+    impl.DrewInFrame = true;
     const double perRay = this->LastRenderTime / double(pixels);
     impl.SecondsPerRay = impl.SecondsPerRay > 0 ? 0.5 * (impl.SecondsPerRay + perRay) : perRay;
   }
+}
+
+double vtkAttributedVolumeMapper::GetLastWindowOverhead() const
+{
+  return this->Impl->WindowOverhead;
 }
 
 int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double displayY)
@@ -1943,6 +2004,7 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AutoAdjustImageSampleDistance: " << this->AutoAdjustImageSampleDistance << "\n";
   os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
+  os << indent << "LastWindowOverhead: " << this->Impl->WindowOverhead << " s\n";
   os << indent << "PickedLabel: " << this->PickedLabel << (this->PickedHit ? "" : " (no hit)") << "\n";
   os << indent << "PickedHit: " << this->PickedHit << "\n";
   os << indent << "PickedPosition: (" << this->PickedPosition[0] << ", " << this->PickedPosition[1] << ", "

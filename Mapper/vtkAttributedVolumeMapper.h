@@ -258,10 +258,11 @@ public:
    * AutoAdjustImageSampleDistance on (the default), while the render window asks for more
    * than one frame per second (an interactor sets its DesiredUpdateRate during interaction)
    * the mapper raises the image sample distance, up to MaximumImageSampleDistance, so that a
-   * frame takes about 1 / DesiredUpdateRate, from the time per ray of its previous frames; the
-   * full-quality frame follows when the interaction stops (StillUpdateRate).
-   * GetLastImageSampleDistance tells what the last frame used. Both are clamped to [1, 16];
-   * NaN is refused with an error (the value stays).
+   * window frame takes about 90% of 1 / DesiredUpdateRate, from the time per ray of its
+   * previous frames and what the last window frame spent beyond the rays
+   * (GetLastWindowOverhead); the full-quality frame follows when the interaction stops
+   * (StillUpdateRate). GetLastImageSampleDistance tells what the last frame used. Both are
+   * clamped to [1, 16]; NaN is refused with an error (the value stays).
    */
   virtual void SetImageSampleDistance(double);
   virtual double GetImageSampleDistanceMinValue() { return 1.0; }
@@ -275,6 +276,10 @@ public:
   virtual double GetMaximumImageSampleDistanceMaxValue() { return 16.0; }
   vtkGetMacro(MaximumImageSampleDistance, double);
   vtkGetMacro(LastImageSampleDistance, double);
+  /// Seconds the last render-window frame that drew the volume spent beyond its rays (the
+  /// window's StartEvent to its EndEvent: other renderers and props, drawing the image, the
+  /// swap); 0 before such a frame.
+  double GetLastWindowOverhead() const;
   ///@}
 
   ///@{

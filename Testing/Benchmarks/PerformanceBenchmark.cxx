@@ -442,11 +442,20 @@ int main(int argc, char* argv[])
                 "mappers, an OpenGL context included)\n\n",
       inputMiB, extraMiB, 100.0 * extraMiB / inputMiB, frameMiB, size, PeakRssMiB());
   }
-  // 5. Interactive: a window asking for 15 frames per second.
+  // 5. Interactive: a window asking for 15 frames per second, with both threads and with one
+  // (whose full frame takes about twice 1 / 15 s): the frames of an azimuth path, and the still
+  // frame when the window asks for one again.
+  std::printf("## Interactive (window %d^2, DesiredUpdateRate 15: 66.7 ms a frame)\n\n| threads | full frame ms | "
+              "interactive frames | median ms | slowest ms | within 66.7 ms | image sample distance | window's own "
+              "ms | still frame ms |\n|---|---|---|---|---|---|---|---|---|\n",
+    size);
+  for (const int threads : { 0, 1 })
   {
+    const int side = size;
+    ours.Mapper->SetNumberOfThreads(threads);
     vtkNew<vtkRenderWindow> win;
     win->SetOffScreenRendering(1);
-    win->SetSize(size, size);
+    win->SetSize(side, side);
     vtkNew<vtkRenderer> ren;
     vtkNew<vtkVolume> vol;
     vol->SetMapper(ours.Mapper);
@@ -455,28 +464,36 @@ int main(int argc, char* argv[])
     win->AddRenderer(ren);
     ren->GetActiveCamera()->DeepCopy(cam);
     ren->ResetCameraClippingRange();
-    win->Render();
-    win->SetDesiredUpdateRate(15);
-    std::vector<double> t, isd;
-    for (int k = 0; k < frames; ++k)
-    {
-      ren->GetActiveCamera()->Azimuth(3);
-      ren->ResetCameraClippingRange();
+    auto timed = [&] {
       const Clock::time_point t0 = Clock::now();
       win->Render();
       win->WaitForCompletion();
-      t.push_back(Ms(t0, Clock::now()));
+      return Ms(t0, Clock::now());
+    };
+    timed();
+    const double full = timed();
+    win->SetDesiredUpdateRate(15);
+    const int n = std::max(frames, 16);
+    std::vector<double> t, isd, own;
+    for (int k = 0; k < n; ++k)
+    {
+      ren->GetActiveCamera()->Azimuth(3);
+      ren->ResetCameraClippingRange();
+      t.push_back(timed());
       isd.push_back(ours.Mapper->GetLastImageSampleDistance());
+      own.push_back(1e3 * ours.Mapper->GetLastWindowOverhead());
     }
     win->SetDesiredUpdateRate(0.0001);
-    const Clock::time_point t0 = Clock::now();
-    win->Render();
-    win->WaitForCompletion();
-    const double still = Ms(t0, Clock::now());
-    std::printf("## Interactive (window %d^2, DesiredUpdateRate 15)\n\nmedian frame %.1f ms at image sample "
-                "distance %.2f (66.7 ms is 15 fps); the still frame after: %.1f ms at %.2f\n",
-      size, Median(t), Median(isd), still, ours.Mapper->GetLastImageSampleDistance());
+    const double still = timed();
+    const double stillIsd = ours.Mapper->GetLastImageSampleDistance();
+    const long within = std::count_if(t.begin(), t.end(), [](double ms) { return ms <= 1e3 / 15; });
+    std::printf("| %d | %.1f | %d | %.1f | %.1f | %ld of %d | %.2f | %.1f | %.1f at %.2f |\n",
+      ours.Mapper->GetLastNumberOfThreads(), full, n, Median(t), *std::max_element(t.begin(), t.end()), within, n,
+      Median(isd), Median(own), still, stillIsd);
   }
+  ours.Mapper->SetNumberOfThreads(0);
+  std::printf("\n(window frames: Render + glFinish; the window's own: the mapper's measure of the last window "
+              "frame beyond its rays, which the next frame leaves time for)\n");
   // 3. Volume size: the sphere phantom.
   if (!smoke)
   {

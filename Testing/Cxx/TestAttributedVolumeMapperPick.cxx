@@ -6,12 +6,15 @@
 //  - through transparency the front-most contributing surface, through a clipping plane the
 //    object the plane cuts;
 //  - while the window asks for many frames per second the mapper lowers its image resolution
-//    (LastImageSampleDistance > 1), and renders at full resolution when it asks for one.
+//    (LastImageSampleDistance > 1), and renders at full resolution when it asks for one;
+//  - the window frame's time beyond the rays (GetLastWindowOverhead) is measured.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
+#include "vtkCommand.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -24,9 +27,11 @@
 #include "vtkPropPicker.h"
 #include "vtkVolume.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 namespace
 {
@@ -168,6 +173,25 @@ int TestAttributedVolumeMapperPick(int, char*[])
   win->SetDesiredUpdateRate(0.0001);
   win->Render();
   Check(mapper->GetLastImageSampleDistance() == 1.0, "the still frame is at full resolution");
+
+  // The window frame's work beyond the rays, which the interactive resolution leaves time for,
+  // is measured: here a renderer that spends 200 ms at its start (as other props might).
+  vtkNew<vtkCallbackCommand> slow;
+  slow->SetCallback(
+    [](vtkObject*, unsigned long, void*, void*) { std::this_thread::sleep_for(std::chrono::milliseconds(200)); });
+  const unsigned long slowTag = ren->AddObserver(vtkCommand::StartEvent, slow);
+  const auto t0 = std::chrono::steady_clock::now();
+  win->Render();
+  const double frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double overhead = mapper->GetLastWindowOverhead();
+  std::printf("window frame %.1f ms: rays %.1f ms, beyond them %.1f ms\n", 1e3 * frame,
+    1e3 * mapper->GetLastRenderTime(), 1e3 * overhead);
+  Check(overhead >= 0.2, "the window's work beyond the rays includes the slow renderer's 200 ms");
+  Check(overhead + mapper->GetLastRenderTime() <= frame + 1e-3, "the rays do not count as the window's work");
+  ren->RemoveObserver(slowTag);
+  win->Render();
+  Check(mapper->GetLastWindowOverhead() < 0.2, "the next frame's measurement replaces it");
+
   mapper->AutoAdjustImageSampleDistanceOff();
   win->SetDesiredUpdateRate(1e5);
   win->Render();
