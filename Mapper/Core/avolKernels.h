@@ -575,8 +575,186 @@ private:
   /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
   /// label is at one of the 8 corners can classify (its range misses the corners' gray range,
   /// widened by the float slack: RangeMeets). Manual and colour objects may classify wherever
-  /// their label is; manual ones, with WideIndicator, wherever it is in the 4x4x4.
+  /// their label is; manual ones, with WideIndicator, wherever it is in the 4x4x4. The fast
+  /// kernels read the macro-cell's voxels once (CellBitsOfBlock); the reference kernel
+  /// computes each interpolation cell from its own 8 corners (CellBitsOneByOne), and a test
+  /// requires the same bits of both.
   std::uint64_t ComputeCellBits(const int cell[3]) const
+  {
+    if constexpr (std::is_same<Features, Generic>::value)
+    {
+      return this->CellBitsOneByOne(cell);
+    }
+    else
+    {
+      return this->CellBitsOfBlock(cell);
+    }
+  }
+
+  /// ComputeCellBits from the (Size + 1)^3 voxels that the macro-cell's interpolation cells
+  /// have as corners, each read once: their objects, and per classification volume (the
+  /// first time an object of it is a candidate) the corner gray range of every interpolation
+  /// cell as separable minima and maxima. Where the macro-cell has one label, no label is read.
+  std::uint64_t CellBitsOfBlock(const int cell[3]) const
+  {
+    constexpr int S = MacroCells::Size, N = S + 1;
+    int first[3], inside[3]; // first base voxel; interpolation cells inside the grid, per axis
+    for (int a = 0; a < 3; ++a)
+    {
+      first[a] = cell[a] * S;
+      inside[a] = std::min(std::max(this->CellHi[a] - first[a] + 1, 0), S);
+    }
+    std::uint64_t bits = ~std::uint64_t(0); // (a cell beyond the grid is no sample's: set)
+    if (!inside[0] || !inside[1] || !inside[2])
+    {
+      return bits;
+    }
+    // The corner voxels along each axis, clamped to the grid: a base voxel's upper corner is
+    // at most the last voxel; on a single-sample axis both corners are voxel 0 (Step 0).
+    int vox[3][N];
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int i = 0; i < N; ++i)
+      {
+        vox[a][i] = std::min(first[a] + i, this->Dims[a] - 1);
+      }
+    }
+    const std::uint32_t uniform = this->RC.Cells.UniformLabel(this->RC.Cells.Index(cell));
+    std::uint16_t objects[N][N][N]; // [z][y][x]
+    if (uniform != MacroCells::Mixed)
+    {
+      std::fill(&objects[0][0][0], &objects[0][0][0] + N * N * N, this->RC.Lut[uniform]);
+    }
+    else
+    {
+      const index_t* inc = this->LabelSteps.Inc;
+      for (int z = 0; z < N; ++z)
+      {
+        for (int y = 0; y < N; ++y)
+        {
+          const L* row = this->Labels + vox[2][z] * inc[2] + vox[1][y] * inc[1];
+          for (int x = 0; x < N; ++x)
+          {
+            objects[z][y][x] = ObjectOf(this->RC, row[vox[0][x] * inc[0]]);
+          }
+        }
+      }
+    }
+    float lo[Frame::MaxVolumes][S * S * S], hi[Frame::MaxVolumes][S * S * S];
+    unsigned have = 0; // volumes whose ranges are computed
+    auto ranges = [&](int v) {
+      // NaN ignored (as +inf in the minima, -inf in the maxima), as in the macro-cells' ranges.
+      float mn[N][N][N], mx[N][N][N];
+      const G* g = this->Gray[v];
+      const index_t* inc = this->GraySteps[v].Inc;
+      for (int z = 0; z < N; ++z)
+      {
+        for (int y = 0; y < N; ++y)
+        {
+          const G* row = g + vox[2][z] * inc[2] + vox[1][y] * inc[1];
+          for (int x = 0; x < N; ++x)
+          {
+            const float value = float(row[vox[0][x] * inc[0]]);
+            const bool nan = value != value;
+            mn[z][y][x] = nan ? std::numeric_limits<float>::infinity() : value;
+            mx[z][y][x] = nan ? -std::numeric_limits<float>::infinity() : value;
+          }
+        }
+      }
+      // Pairs along x, then y, then z: the 8 corners of each interpolation cell.
+      for (int z = 0; z < N; ++z)
+      {
+        for (int y = 0; y < N; ++y)
+        {
+          for (int x = 0; x < S; ++x)
+          {
+            mn[z][y][x] = std::min(mn[z][y][x], mn[z][y][x + 1]);
+            mx[z][y][x] = std::max(mx[z][y][x], mx[z][y][x + 1]);
+          }
+        }
+      }
+      for (int z = 0; z < N; ++z)
+      {
+        for (int y = 0; y < S; ++y)
+        {
+          for (int x = 0; x < S; ++x)
+          {
+            mn[z][y][x] = std::min(mn[z][y][x], mn[z][y + 1][x]);
+            mx[z][y][x] = std::max(mx[z][y][x], mx[z][y + 1][x]);
+          }
+        }
+      }
+      for (int z = 0; z < S; ++z)
+      {
+        for (int y = 0; y < S; ++y)
+        {
+          for (int x = 0; x < S; ++x)
+          {
+            lo[v][x + S * y + S * S * z] = std::min(mn[z][y][x], mn[z + 1][y][x]);
+            hi[v][x + S * y + S * S * z] = std::max(mx[z][y][x], mx[z + 1][y][x]);
+          }
+        }
+      }
+      have |= 1u << v;
+    };
+    // Whether object o may classify in interpolation cell `bit`.
+    auto classifies = [&](std::uint16_t o, int bit) {
+      const RayCaster::Object& obj = this->Objects[o];
+      if (obj.Manual || obj.ColorClass)
+      {
+        return true;
+      }
+      const int v = obj.Volume;
+      if (!(have & (1u << v)))
+      {
+        ranges(v);
+      }
+      return RangeMeets(lo[v][bit], hi[v][bit], obj.Lower, obj.Upper);
+    };
+    for (int z = 0; z < inside[2]; ++z)
+    {
+      for (int y = 0; y < inside[1]; ++y)
+      {
+        for (int x = 0; x < inside[0]; ++x)
+        {
+          const int bit = x + S * y + S * S * z;
+          bool any = false;
+          if (uniform != MacroCells::Mixed)
+          {
+            any = objects[0][0][0] != 0 && classifies(objects[0][0][0], bit);
+          }
+          else
+          {
+            // Each object once: corners of one object come in runs (a neighbourhood mostly has
+            // one or two labels).
+            std::uint16_t rejected = 0;
+            for (int k = 0; k < 8 && !any; ++k)
+            {
+              const std::uint16_t o = objects[z + (k >> 2)][y + ((k >> 1) & 1)][x + (k & 1)];
+              if (o != 0 && o != rejected)
+              {
+                any = classifies(o, bit);
+                rejected = o;
+              }
+            }
+          }
+          if (!any && this->Wide)
+          {
+            const int base[3] = { first[0] + x, first[1] + y, first[2] + z };
+            any = this->ForEachRingManual(base, [](std::uint16_t) { return true; });
+          }
+          if (!any)
+          {
+            bits &= ~(std::uint64_t(1) << bit);
+          }
+        }
+      }
+    }
+    return bits;
+  }
+
+  /// ComputeCellBits for each interpolation cell from its 8 corners (the reference kernel's).
+  std::uint64_t CellBitsOneByOne(const int cell[3]) const
   {
     constexpr int S = MacroCells::Size;
     std::uint64_t bits = ~std::uint64_t(0);

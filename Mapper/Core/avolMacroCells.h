@@ -89,6 +89,17 @@ public:
     }
     return this->StoreCellBits(index, compute);
   }
+  /// Whether cell `index`'s classifiable bits were computed since they were last forgotten,
+  /// and what they are (for tests and diagnostics).
+  bool KnownCellBits(std::size_t index, std::uint64_t& bits) const
+  {
+    if (!this->Ready || !this->Ready[index].load(std::memory_order_acquire))
+    {
+      return false;
+    }
+    bits = this->Words[index].load(std::memory_order_relaxed);
+    return true;
+  }
   /// Forgets every cell's classifiable bits (Activate does it too): for a change of what the
   /// kernels' ComputeCellBits depends on beyond the table (WideIndicator).
   void ResetCellBits();

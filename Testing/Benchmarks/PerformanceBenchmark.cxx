@@ -21,6 +21,7 @@
 //  7. Where the head frame's time goes: the frame with one feature switched to a cheaper (or
 //     dearer) choice, interleaved view by view with the default frame, and the frame's work
 //     counted (rays, samples, hits, refinement steps) with and without the oracle.
+//  8. A change of the table (a region hidden, shown): the next frame against a steady one.
 //
 //   attributedvolume-performance-benchmark [--frames N] [--smoke]
 //   attributedvolume-performance-benchmark --head-only [--window] [--frames N] [--threads N]
@@ -427,6 +428,26 @@ int main(int argc, char* argv[])
       std::printf("| %d^2 | %.1f | %.1f | %.1f |\n", s, Median(a), Median(a) / (s * double(s) / 1e6), Median(f));
     }
     std::printf("\n");
+  }
+  // 8. A change of the table: an AAL region hidden, then shown again. Each change re-activates
+  //    the macro-cells and forgets their classifiable bits, which the next frame recomputes for
+  //    the cells its rays sample; the frame before it, in the same view, had them all.
+  {
+    std::vector<double> steady, changed;
+    for (int k = 0; k < frames; ++k)
+    {
+      PathView(cam, centre, k, frames);
+      ours.Frame(cam, size, size);
+      steady.push_back(ours.Frame(cam, size, size));
+      for (const bool visible : { false, true })
+      {
+        ours.Table->SetVisibility(1, visible);
+        changed.push_back(ours.Frame(cam, size, size));
+      }
+    }
+    std::printf("## A change of the table (head, %d^2, %d views)\n\nthe frame after an AAL region is hidden or "
+                "shown: %.1f ms (median), against %.1f ms in the same views before it: %.2f\n\n",
+      size, frames, Median(changed), Median(steady), Median(changed) / Median(steady));
   }
   // 6. Memory, after a head frame of the table's size (caches sized by the image shrink back).
   {

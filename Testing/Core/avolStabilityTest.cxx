@@ -2071,6 +2071,126 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   EXPECT_GT(hits, 20000u);
 }
 
+TEST(Randomized, FastCellBitsEqualTheReference)
+{
+  // The fast kernels compute a macro-cell's classifiable bits from its 5^3 corner voxels, each
+  // read once (separable corner ranges, no label read in a cell of one label); the reference
+  // kernel computes each interpolation cell from its own 8 corners. Over random scenes (blobs
+  // of several labels whose ranges touch, overlap and leave gaps, manual objects with the
+  // wide B-spline indicator, NaN and infinite gray values, axes of one or two samples, grid
+  // sizes that cut the last macro-cells, a second classification volume), every macro-cell
+  // both kernels computed has the same bits.
+  const int iterations = StressIterations(40);
+  std::mt19937_64 rng(2718);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  std::uint64_t compared = 0, cleared = 0, kept = 0;
+  for (int iter = 0; iter < iterations; ++iter)
+  {
+    int n[3] = { 5 + pick(36), 5 + pick(36), 5 + pick(36) };
+    if (pick(4) == 0)
+      n[pick(3)] = 1 + pick(2);
+    const bool floats = pick(2);
+    Data d(n[0], n[1], n[2], floats ? ScalarType::Float32 : ScalarType::Int16);
+    struct Blob
+    {
+      dvec3 C;
+      double R, Amp;
+      int Label;
+    };
+    std::vector<Blob> blobs;
+    for (int b = 0, nb = 3 + pick(6); b < nb; ++b)
+      blobs.push_back(Blob{ dvec3(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]), 1.5 + 6 * u(rng),
+        200 + 800 * u(rng), 1 + pick(5) });
+    const double nanShare = floats && pick(2) ? 0.03 : 0.0;
+    auto blobGray = [&](int i, int j, int k) {
+      double g = 0;
+      for (const Blob& b : blobs)
+        { const dvec3 q = dvec3(i, j, k) - b.C; g += b.Amp * std::exp(-glm::dot(q, q) / (b.R * b.R)); }
+      return std::min(g, 1000.0);
+    };
+    d.FillIndex(
+      [&](int i, int j, int k) {
+        const double r = u(rng);
+        if (r < nanShare)
+          return r < 0.5 * nanShare ? std::nan("") : (r < 0.75 * nanShare ? 1e300 : -1e300); // (stored as +-Inf)
+        return blobGray(i, j, k);
+      },
+      [&](int i, int j, int k) -> std::int64_t {
+        for (const Blob& b : blobs)
+          if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
+            return b.Label;
+        return 0;
+      });
+    Frame f = d.MakeFrame();
+    // A second volume: the first's values turned upside down, for some of the objects.
+    std::vector<float> second;
+    if (floats && pick(3) == 0) // (the volumes of a frame have one scalar type)
+    {
+      second.resize(d.Count());
+      for (int k = 0; k < n[2]; ++k)
+        for (int j = 0; j < n[1]; ++j)
+          for (int i = 0; i < n[0]; ++i)
+            second[d.Index(i, j, k)] = float(1000.0 - blobGray(i, j, k));
+      f.NumberOfVolumes = 2;
+      f.Gray[1] = f.Gray[0];
+      f.Gray[1].Type = ScalarType::Float32;
+      f.Gray[1].Data = second.data();
+      f.Gray[1].Range[0] = *std::min_element(second.begin(), second.end());
+      f.Gray[1].Range[1] = *std::max_element(second.begin(), second.end());
+    }
+    double lower = 50 + 300 * u(rng);
+    for (int label = 0; label <= 5; ++label)
+    {
+      if (label == 0 && u(rng) < 0.5)
+        continue;
+      const double width = 50 + 400 * u(rng);
+      ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, lower, u(rng) < 0.2 ? 1e9 : lower + width);
+      const int relation = pick(3);
+      lower = relation == 0 ? lower + width : (relation == 1 ? lower + 0.5 * width : lower + width + 60);
+      lower = std::fmod(lower, 700.0);
+      o.Visible = u(rng) < 0.8;
+      o.Volume = f.NumberOfVolumes > 1 ? pick(2) : 0;
+      f.Objects.push_back(o);
+    }
+    f.Settings.SampleDistance = 0.3 + 0.6 * u(rng);
+    if (pick(3) == 0)
+    {
+      f.Settings.Attributes = AttributeKernel::CubicBSpline;
+      f.Settings.AttributeThreshold = pick(2) ? 0.5 : 0.05 + 0.35 * u(rng); // below 0.42: wide
+    }
+    const dvec3 centre(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
+    const dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    const double radius = 0.5 * glm::length(dvec3(n[0], n[1], n[2]));
+    Parallel(f, centre - 2.0 * radius * dir, centre, 0.7 * radius, 0.7 * radius, 48, 48);
+    SCOPED_TRACE("scene " + std::to_string(iter));
+    RayCaster fast, reference;
+    PrepareAndCast(fast, f);
+    f.Settings.ReferenceKernel = true;
+    PrepareAndCast(reference, f);
+    EXPECT_NE(fast.GetKernelName(), reference.GetKernelName());
+    const int* cd = fast.Cells.CellDims();
+    const std::size_t cells = std::size_t(cd[0]) * cd[1] * cd[2];
+    for (std::size_t c = 0; c < cells; ++c)
+    {
+      std::uint64_t a = 0, b = 0;
+      if (fast.Cells.KnownCellBits(c, a) && reference.Cells.KnownCellBits(c, b))
+      {
+        EXPECT_EQ(a, b) << "macro-cell " << c;
+        ++compared;
+        const int set = __builtin_popcountll(b);
+        kept += std::uint64_t(set);
+        cleared += std::uint64_t(64 - set);
+      }
+    }
+  }
+  std::printf("%llu macro-cells compared: %llu bits set, %llu clear\n", (unsigned long long)compared,
+    (unsigned long long)kept, (unsigned long long)cleared);
+  EXPECT_GT(compared, 2000u);
+  EXPECT_GT(cleared, 20000u);
+  EXPECT_GT(kept, 20000u);
+}
+
 TEST(Randomized, SkippingNeverChangesAnImageOfASmallOrThinGrid)
 {
   // Grids of 1 to 20 samples per axis, often with an axis of one sample (a 2D image: its
