@@ -44,6 +44,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <type_traits>
 #include <new>
 #include <vector>
@@ -359,64 +360,78 @@ struct vtkAttributedVolumeMapper::Internals
   vtkRenderer* DrawnFor = nullptr;
   int DrawnViewport[4] = { 0, 0, 0, 0 }; // x, y, width, height in display pixels
   int DrawnSize[2] = { 0, 0 };
-  double SecondsPerRay = 0; // running estimate from the frames drawn, for the interactive LOD
+  double SecondsPerRay = 0; // the mapper's own time per ray (smoothed), for the interactive LOD
 
-  // The render window's frames (its StartEvent to its EndEvent: every renderer and prop, our
-  // image's drawing, the swap), for the interactive image sample distance: what a window
-  // frame that drew the volume spent beyond its rays does not shrink with the rays.
-  vtkWeakPointer<vtkRenderWindow> TimedWindow;
-  unsigned long WindowTags[2] = { 0, 0 };
-  std::chrono::steady_clock::time_point WindowFrameStart;
-  bool InWindowFrame = false;   // between the window's StartEvent and EndEvent
-  double RaySecondsInFrame = 0; // our rays' time in this window frame (every render of it)
-  bool DrewInFrame = false;
-  double WindowOverhead = 0; // seconds beyond our rays in the last window frame that drew
-
-  void TimeWindow(vtkRenderWindow* window)
+  // The render windows' frames (StartEvent to EndEvent: every renderer and prop, drawing our
+  // image, the swap), for the interactive image sample distance: what a window frame that drew
+  // the volume spent beyond the mapper's own work (its renders up to their image's drawing)
+  // does not shrink with the rays. One record per window the mapper renders in.
+  struct WindowTiming
   {
-    if (this->TimedWindow == window)
+    vtkWeakPointer<vtkRenderWindow> Window;
+    unsigned long Tags[2] = { 0, 0 };
+    std::chrono::steady_clock::time_point Start;
+    bool InFrame = false;  // between the window's StartEvent and EndEvent
+    double OwnSeconds = 0; // this frame: the mapper's renders, up to drawing their images
+    double Pixels = 0;     // this frame: their viewports' pixels
+    double Overhead = 0;   // the last frame that drew: its seconds beyond the mapper's own
+    double LastPixels = 0; // the last frame that drew: its renders' viewport pixels
+  };
+  std::vector<std::unique_ptr<WindowTiming>> Windows;
+  vtkWeakPointer<vtkRenderWindow> LastWindow; // of the last Render
+
+  /// The record of a window, observing it from now (this frame started before: not timed).
+  WindowTiming& TimeWindow(vtkRenderWindow* window)
+  {
+    // A window that is gone took its observers with it.
+    this->Windows.erase(std::remove_if(this->Windows.begin(), this->Windows.end(),
+                          [](const std::unique_ptr<WindowTiming>& t) { return !t->Window; }),
+      this->Windows.end());
+    for (const std::unique_ptr<WindowTiming>& t : this->Windows)
     {
-      return;
-    }
-    this->UntimeWindow();
-    if (!window)
-    {
-      return;
-    }
-    vtkNew<vtkCallbackCommand> started, ended;
-    started->SetClientData(this);
-    started->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-      auto* in = static_cast<Internals*>(self);
-      in->WindowFrameStart = std::chrono::steady_clock::now();
-      in->InWindowFrame = true;
-      in->RaySecondsInFrame = 0;
-      in->DrewInFrame = false;
-    });
-    ended->SetClientData(this);
-    ended->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-      auto* in = static_cast<Internals*>(self);
-      if (in->InWindowFrame && in->DrewInFrame)
+      if (t->Window == window)
       {
-        const double frame =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - in->WindowFrameStart).count();
-        in->WindowOverhead = std::max(frame - in->RaySecondsInFrame, 0.0);
+        return *t;
       }
-      in->InWindowFrame = false;
-    });
-    this->WindowTags[0] = window->AddObserver(vtkCommand::StartEvent, started);
-    this->WindowTags[1] = window->AddObserver(vtkCommand::EndEvent, ended);
-    this->TimedWindow = window;
-    this->InWindowFrame = false; // (this frame started before the observers)
-  }
-  void UntimeWindow()
-  {
-    if (this->TimedWindow)
-    {
-      this->TimedWindow->RemoveObserver(this->WindowTags[0]);
-      this->TimedWindow->RemoveObserver(this->WindowTags[1]);
     }
-    this->TimedWindow = nullptr;
-    this->InWindowFrame = false;
+    this->Windows.emplace_back(new WindowTiming);
+    WindowTiming& t = *this->Windows.back();
+    vtkNew<vtkCallbackCommand> started, ended;
+    started->SetClientData(&t);
+    started->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* in = static_cast<WindowTiming*>(self);
+      in->Start = std::chrono::steady_clock::now();
+      in->InFrame = true;
+      in->OwnSeconds = 0;
+      in->Pixels = 0;
+    });
+    ended->SetClientData(&t);
+    ended->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* in = static_cast<WindowTiming*>(self);
+      if (in->InFrame && in->Pixels > 0)
+      {
+        const double frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - in->Start).count();
+        in->Overhead = std::max(frame - in->OwnSeconds, 0.0);
+        in->LastPixels = in->Pixels;
+      }
+      in->InFrame = false;
+    });
+    t.Window = window;
+    t.Tags[0] = window->AddObserver(vtkCommand::StartEvent, started);
+    t.Tags[1] = window->AddObserver(vtkCommand::EndEvent, ended);
+    return t;
+  }
+  void UntimeWindows()
+  {
+    for (const std::unique_ptr<WindowTiming>& t : this->Windows)
+    {
+      if (t->Window)
+      {
+        t->Window->RemoveObserver(t->Tags[0]);
+        t->Window->RemoveObserver(t->Tags[1]);
+      }
+    }
+    this->Windows.clear();
   }
   // The frames DrawnFor has started (its StartEvent), and the one the image was drawn in: a
   // later frame that did not draw this volume (hidden, removed, culled) left nothing of it
@@ -530,7 +545,7 @@ struct vtkAttributedVolumeMapper::Internals
   ~Internals()
   {
     this->Unwatch();
-    this->UntimeWindow();
+    this->UntimeWindows();
     this->Undefer();
   }
 };
@@ -1600,6 +1615,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
 
 void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 {
+  const std::chrono::steady_clock::time_point entered = std::chrono::steady_clock::now();
   if (!ren || !vol)
   {
     this->Impl->StartFrame(this);
@@ -1622,15 +1638,22 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   double isd = this->ImageSampleDistance;
   vtkRenderWindow* window = ren->GetRenderWindow();
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
-  impl.TimeWindow(window);
+  Internals::WindowTiming* timing = window ? &impl.TimeWindow(window) : nullptr;
+  impl.LastWindow = window;
+  const double viewportPixels = double(vw) * vh;
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {
     // Interaction: as many rays as fit into 90% of 1 / rate after the last window frame's
-    // work beyond our rays (the rest: the estimates' lag of one frame, the machine's noise);
-    // at least 15% of it, when the window alone takes about its whole frame.
-    const double budget = std::max(0.9 / rate - impl.WindowOverhead, 0.15 / rate);
+    // work beyond ours (the rest: the estimates' lag of one frame, the machine's noise); at
+    // least 15% of it, when the window alone takes about its whole frame. Renders of this
+    // mapper in several renderers or volumes of the window share it by their pixels.
+    double budget = std::max(0.9 / rate - (timing ? timing->Overhead : 0.0), 0.15 / rate);
+    if (timing && timing->LastPixels > viewportPixels)
+    {
+      budget *= viewportPixels / timing->LastPixels;
+    }
     const double rays = budget / impl.SecondsPerRay;
-    const double needed = std::sqrt(double(vw) * vh / std::max(rays, 1.0));
+    const double needed = std::sqrt(viewportPixels / std::max(rays, 1.0));
     isd = std::min(std::max(isd, needed), std::max(isd, this->MaximumImageSampleDistance));
   }
   const int width = std::max(1, int(std::lround(vw / isd)));
@@ -1711,6 +1734,17 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastRenderTime = timer->GetElapsedTime();
   if (complete)
   {
+    // The mapper's own time in this frame, from the start of Render (a rebuild after a change
+    // of the data or the table included: it is not the window's, and does not recur), and
+    // per ray (smoothed), for the interactive image sample distance.
+    const double own = std::chrono::duration<double>(std::chrono::steady_clock::now() - entered).count();
+    if (timing && timing->InFrame)
+    {
+      timing->OwnSeconds += own;
+      timing->Pixels += viewportPixels;
+    }
+    const double perRay = own / double(pixels);
+    impl.SecondsPerRay = impl.SecondsPerRay > 0 ? 0.5 * (impl.SecondsPerRay + perRay) : perRay;
     impl.Display->Draw(ren, impl.Color.data(), impl.Depth.data(), width, height, DrawnByPass<vtkSSAOPass>(vol));
     impl.DrawnFor = ren;
     impl.WatchFrames(ren);
@@ -1718,17 +1752,19 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     std::copy(viewport, viewport + 4, impl.DrawnViewport);
     impl.DrawnSize[0] = width;
     impl.DrawnSize[1] = height;
-    // Time per ray, smoothed, for the interactive image sample distance.
-    impl.RaySecondsInFrame += this->LastRenderTime;
-    impl.DrewInFrame = true;
-    const double perRay = this->LastRenderTime / double(pixels);
-    impl.SecondsPerRay = impl.SecondsPerRay > 0 ? 0.5 * (impl.SecondsPerRay + perRay) : perRay;
   }
 }
 
 double vtkAttributedVolumeMapper::GetLastWindowOverhead() const
 {
-  return this->Impl->WindowOverhead;
+  for (const std::unique_ptr<Internals::WindowTiming>& t : this->Impl->Windows)
+  {
+    if (t->Window && t->Window == this->Impl->LastWindow)
+    {
+      return t->Overhead;
+    }
+  }
+  return 0;
 }
 
 int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double displayY)
@@ -2004,7 +2040,7 @@ void vtkAttributedVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AutoAdjustImageSampleDistance: " << this->AutoAdjustImageSampleDistance << "\n";
   os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
-  os << indent << "LastWindowOverhead: " << this->Impl->WindowOverhead << " s\n";
+  os << indent << "LastWindowOverhead: " << this->GetLastWindowOverhead() << " s\n";
   os << indent << "PickedLabel: " << this->PickedLabel << (this->PickedHit ? "" : " (no hit)") << "\n";
   os << indent << "PickedHit: " << this->PickedHit << "\n";
   os << indent << "PickedPosition: (" << this->PickedPosition[0] << ", " << this->PickedPosition[1] << ", "

@@ -258,9 +258,10 @@ public:
    * AutoAdjustImageSampleDistance on (the default), while the render window asks for more
    * than one frame per second (an interactor sets its DesiredUpdateRate during interaction)
    * the mapper raises the image sample distance, up to MaximumImageSampleDistance, so that a
-   * window frame takes about 90% of 1 / DesiredUpdateRate, from the time per ray of its
-   * previous frames and what the last window frame spent beyond the rays
-   * (GetLastWindowOverhead); the full-quality frame follows when the interaction stops
+   * window frame takes about 90% of 1 / DesiredUpdateRate, from its own time per ray in its
+   * previous frames and what the window's last frame spent beyond that work
+   * (GetLastWindowOverhead; renders of the mapper in several renderers or volumes of one window
+   * share the time by their pixels); the full-quality frame follows when the interaction stops
    * (StillUpdateRate). GetLastImageSampleDistance tells what the last frame used. Both are
    * clamped to [1, 16]; NaN is refused with an error (the value stays).
    */
@@ -276,9 +277,10 @@ public:
   virtual double GetMaximumImageSampleDistanceMaxValue() { return 16.0; }
   vtkGetMacro(MaximumImageSampleDistance, double);
   vtkGetMacro(LastImageSampleDistance, double);
-  /// Seconds the last render-window frame that drew the volume spent beyond its rays (the
-  /// window's StartEvent to its EndEvent: other renderers and props, drawing the image, the
-  /// swap); 0 before such a frame.
+  /// Seconds the last frame of the render window the mapper last rendered in spent beyond the
+  /// mapper's own work, its renders up to drawing their images (the window's StartEvent to its
+  /// EndEvent: other renderers and props, drawing the images, the swap); 0 before such a frame
+  /// (the window's first frame with the mapper started before it was observed).
   double GetLastWindowOverhead() const;
   ///@}
 

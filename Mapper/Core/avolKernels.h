@@ -738,7 +738,8 @@ private:
               }
             }
           }
-          if (!any && this->Wide)
+          // (In a macro-cell of one label the 4x4x4 ring holds that label only: nothing more.)
+          if (!any && this->Wide && uniform == MacroCells::Mixed)
           {
             const int base[3] = { first[0] + x, first[1] + y, first[2] + z };
             any = this->ForEachRingManual(base, [](std::uint16_t) { return true; });

@@ -2078,8 +2078,9 @@ TEST(Randomized, FastCellBitsEqualTheReference)
   // kernel computes each interpolation cell from its own 8 corners. Over random scenes (blobs
   // of several labels whose ranges touch, overlap and leave gaps, manual objects with the
   // wide B-spline indicator, NaN and infinite gray values, axes of one or two samples, grid
-  // sizes that cut the last macro-cells, a second classification volume), every macro-cell
-  // both kernels computed has the same bits.
+  // sizes that cut the last macro-cells, labels from 100 up, gray values interleaved with a
+  // second component, a second classification volume), every macro-cell both kernels
+  // computed has the same bits.
   const int iterations = StressIterations(40);
   std::mt19937_64 rng(2718);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -2119,10 +2120,22 @@ TEST(Randomized, FastCellBitsEqualTheReference)
       [&](int i, int j, int k) -> std::int64_t {
         for (const Blob& b : blobs)
           if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
-            return b.Label;
-        return 0;
+            return 100 + b.Label;
+        return 100; // (the label lookup starts at the least label, 100)
       });
     Frame f = d.MakeFrame();
+    // Float gray values as the first of two components: increments other than the labels'.
+    std::vector<float> interleaved;
+    if (floats && pick(2))
+    {
+      interleaved.assign(2 * d.Count(), 5e3f);
+      const float* g = reinterpret_cast<const float*>(d.Gray.data());
+      for (std::size_t v = 0; v < d.Count(); ++v)
+        interleaved[2 * v] = g[v];
+      f.Gray[0].Data = interleaved.data();
+      for (int a = 0; a < 3; ++a)
+        f.Gray[0].Inc[a] *= 2;
+    }
     // A second volume: the first's values turned upside down, for some of the objects.
     std::vector<float> second;
     if (floats && pick(3) == 0) // (the volumes of a frame have one scalar type)
@@ -2136,13 +2149,16 @@ TEST(Randomized, FastCellBitsEqualTheReference)
       f.Gray[1] = f.Gray[0];
       f.Gray[1].Type = ScalarType::Float32;
       f.Gray[1].Data = second.data();
+      f.Gray[1].Inc[0] = 1;
+      f.Gray[1].Inc[1] = n[0];
+      f.Gray[1].Inc[2] = index_t(n[0]) * n[1];
       f.Gray[1].Range[0] = *std::min_element(second.begin(), second.end());
       f.Gray[1].Range[1] = *std::max_element(second.begin(), second.end());
     }
     double lower = 50 + 300 * u(rng);
-    for (int label = 0; label <= 5; ++label)
+    for (int label = 100; label <= 105; ++label)
     {
-      if (label == 0 && u(rng) < 0.5)
+      if (label == 100 && u(rng) < 0.5)
         continue;
       const double width = 50 + 400 * u(rng);
       ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, lower, u(rng) < 0.2 ? 1e9 : lower + width);

@@ -7,7 +7,8 @@
 //    object the plane cuts;
 //  - while the window asks for many frames per second the mapper lowers its image resolution
 //    (LastImageSampleDistance > 1), and renders at full resolution when it asks for one;
-//  - the window frame's time beyond the rays (GetLastWindowOverhead) is measured.
+//  - the window frame's time beyond the mapper's own (GetLastWindowOverhead) is measured, for
+//    each window the mapper is drawn in, and the interactive resolution leaves it its time.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -191,6 +192,59 @@ int TestAttributedVolumeMapperPick(int, char*[])
   ren->RemoveObserver(slowTag);
   win->Render();
   Check(mapper->GetLastWindowOverhead() < 0.2, "the next frame's measurement replaces it");
+
+  // The same mapper in a second window, the two drawn in turn: each window's own work is
+  // measured and used for its frames (the second's first frame started before it was observed).
+  {
+    vtkNew<vtkVolume> vol2;
+    vol2->SetMapper(mapper);
+    vtkNew<vtkRenderer> ren2;
+    ren2->AddVolume(vol2);
+    vtkNew<vtkRenderWindow> win2;
+    win2->SetSize(120, 100);
+    win2->AddRenderer(ren2);
+    ren2->SetActiveCamera(ren->GetActiveCamera());
+    const unsigned long tag = ren->AddObserver(vtkCommand::StartEvent, slow);
+    for (int turn = 0; turn < 2; ++turn)
+    {
+      win->Render();
+      Check(mapper->GetLastWindowOverhead() >= 0.2, "the slow window's work, between frames of another window");
+      win2->Render();
+      Check(turn == 0 || mapper->GetLastWindowOverhead() < 0.2, "the other window's own work");
+    }
+    ren->RemoveObserver(tag);
+  }
+
+  // The budget leaves the window's measured work its time. Rays made slow (many samples) so
+  // that a full frame takes some 0.2 s: at 4 frames per second asked, a window that spends
+  // 240 ms elsewhere leaves the rays the floor of 37.5 ms, and the resolution drops; without
+  // it they have about 0.22 s.
+  {
+    const double sampleDistance = mapper->GetSampleDistance();
+    const vtkTypeBool autoAdjust = mapper->GetAutoAdjustSampleDistances();
+    mapper->AutoAdjustSampleDistancesOff();
+    mapper->SetSampleDistance(0.004);
+    win->SetDesiredUpdateRate(4);
+    win->Render();
+    win->Render();
+    const double quick = mapper->GetLastImageSampleDistance();
+    std::printf("4 fps asked, the window's own work %.1f ms: rays %.1f ms at image sample distance %.2f\n",
+      1e3 * mapper->GetLastWindowOverhead(), 1e3 * mapper->GetLastRenderTime(), quick);
+    vtkNew<vtkCallbackCommand> slower;
+    slower->SetCallback(
+      [](vtkObject*, unsigned long, void*, void*) { std::this_thread::sleep_for(std::chrono::milliseconds(240)); });
+    const unsigned long tag = ren->AddObserver(vtkCommand::StartEvent, slower);
+    win->Render(); // measures the window's 240 ms
+    win->Render(); // uses them
+    const double slowed = mapper->GetLastImageSampleDistance();
+    std::printf("with 240 ms elsewhere: rays %.1f ms at image sample distance %.2f\n",
+      1e3 * mapper->GetLastRenderTime(), slowed);
+    Check(slowed > 1.2 * quick, "the window's own work lowers the interactive resolution");
+    ren->RemoveObserver(tag);
+    win->SetDesiredUpdateRate(0.0001);
+    mapper->SetSampleDistance(sampleDistance);
+    mapper->SetAutoAdjustSampleDistances(autoAdjust);
+  }
 
   mapper->AutoAdjustImageSampleDistanceOff();
   win->SetDesiredUpdateRate(1e5);
