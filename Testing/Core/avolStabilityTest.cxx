@@ -1973,6 +1973,55 @@ TEST(Skipping, ThinHelixIsNeverMissed)
   }
 }
 
+/// The randomized skipping scenes' blobs: gray values a sum of Gaussians (up to 1000), labels
+/// 1..5 (the first blob within 1.3 radii of the voxel; 0 elsewhere). `u()` draws from [0, 1),
+/// `pick(n)` from 0..n-1.
+struct RandomBlobs
+{
+  struct Blob
+  {
+    dvec3 C;
+    double R, Amp;
+    int Label;
+  };
+  std::vector<Blob> List;
+  template <class U, class Pick>
+  RandomBlobs(const int n[3], U& u, Pick& pick)
+  {
+    for (int b = 0, nb = 3 + pick(6); b < nb; ++b)
+      List.push_back(Blob{ dvec3(u() * n[0], u() * n[1], u() * n[2]), 1.5 + 6 * u(), 200 + 800 * u(), 1 + pick(5) });
+  }
+  double Gray(int i, int j, int k) const
+  {
+    double g = 0;
+    for (const Blob& b : List)
+      { const dvec3 q = dvec3(i, j, k) - b.C; g += b.Amp * std::exp(-glm::dot(q, q) / (b.R * b.R)); }
+    return std::min(g, 1000.0);
+  }
+  int Label(int i, int j, int k) const
+  {
+    for (const Blob& b : List)
+      if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
+        return b.Label;
+    return 0;
+  }
+};
+
+/// A random object of those scenes' tables: a threshold range that touches, overlaps or leaves
+/// a gap to the previous object's (`lower` moves on), open above in one of 5, or a manual
+/// object (15 %); visible in 4 of 5.
+template <class U, class Pick>
+ObjectDesc RandomObject(std::int64_t label, double& lower, U& u, Pick& pick)
+{
+  const double width = 50 + 400 * u();
+  ObjectDesc o = u() < 0.15 ? Manual(label) : Threshold(label, lower, u() < 0.2 ? 1e9 : lower + width);
+  const int relation = pick(3);
+  lower = relation == 0 ? lower + width : (relation == 1 ? lower + 0.5 * width : lower + width + 60);
+  lower = std::fmod(lower, 700.0);
+  o.Visible = u() < 0.8;
+  return o;
+}
+
 TEST(Randomized, SkippingNeverChangesAnImage)
 {
   // Scenes with several labelled blobs whose gray values overlap, touch and leave gaps between
@@ -1985,48 +2034,23 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   std::mt19937_64 rng(4711);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  auto uni = [&] { return u(rng); };
   std::uint64_t leaps = 0, empty = 0, hits = 0;
   for (int iter = 0; iter < iterations; ++iter)
   {
     const int n[3] = { 20 + pick(28), 20 + pick(28), 20 + pick(28) };
     const ScalarType types[] = { ScalarType::Float32, ScalarType::UInt16, ScalarType::Int16 };
     Data d(n[0], n[1], n[2], types[pick(3)]);
-    struct Blob
-    {
-      dvec3 C;
-      double R, Amp;
-      int Label;
-    };
-    std::vector<Blob> blobs;
-    for (int b = 0, nb = 3 + pick(6); b < nb; ++b)
-      blobs.push_back(Blob{ dvec3(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]), 1.5 + 6 * u(rng),
-        200 + 800 * u(rng), 1 + pick(5) });
-    d.FillIndex(
-      [&](int i, int j, int k) {
-        double g = 0;
-        for (const Blob& b : blobs)
-          { const dvec3 q = dvec3(i, j, k) - b.C; g += b.Amp * std::exp(-glm::dot(q, q) / (b.R * b.R)); }
-        return std::min(g, 1000.0);
-      },
-      [&](int i, int j, int k) -> std::int64_t {
-        for (const Blob& b : blobs)
-          if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
-            return b.Label;
-        return 0;
-      });
+    const RandomBlobs blobs(n, uni, pick);
+    d.FillIndex([&](int i, int j, int k) { return blobs.Gray(i, j, k); },
+      [&](int i, int j, int k) -> std::int64_t { return blobs.Label(i, j, k); });
     Frame f = d.MakeFrame();
     double lower = 50 + 300 * u(rng);
     for (int label = 0; label <= 5; ++label)
     {
       if (label == 0 && u(rng) < 0.5)
         continue; // label 0 is unclassified in half the scenes
-      // Ranges that touch (the next starts where this one ends), overlap or leave a gap.
-      const double width = 50 + 400 * u(rng);
-      ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, lower, u(rng) < 0.2 ? 1e9 : lower + width);
-      const int relation = pick(3);
-      lower = relation == 0 ? lower + width : (relation == 1 ? lower + 0.5 * width : lower + width + 60);
-      lower = std::fmod(lower, 700.0);
-      o.Visible = u(rng) < 0.8;
+      ObjectDesc o = RandomObject(label, lower, uni, pick);
       o.Opacity = u(rng) < 0.5 ? 1.f : float(0.3 + 0.5 * u(rng));
       f.Objects.push_back(o);
     }
@@ -2085,6 +2109,7 @@ TEST(Randomized, FastCellBitsEqualTheReference)
   std::mt19937_64 rng(2718);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  auto uni = [&] { return u(rng); };
   std::uint64_t compared = 0, cleared = 0, kept = 0;
   for (int iter = 0; iter < iterations; ++iter)
   {
@@ -2093,36 +2118,17 @@ TEST(Randomized, FastCellBitsEqualTheReference)
       n[pick(3)] = 1 + pick(2);
     const bool floats = pick(2);
     Data d(n[0], n[1], n[2], floats ? ScalarType::Float32 : ScalarType::Int16);
-    struct Blob
-    {
-      dvec3 C;
-      double R, Amp;
-      int Label;
-    };
-    std::vector<Blob> blobs;
-    for (int b = 0, nb = 3 + pick(6); b < nb; ++b)
-      blobs.push_back(Blob{ dvec3(u(rng) * n[0], u(rng) * n[1], u(rng) * n[2]), 1.5 + 6 * u(rng),
-        200 + 800 * u(rng), 1 + pick(5) });
+    const RandomBlobs blobs(n, uni, pick);
     const double nanShare = floats && pick(2) ? 0.03 : 0.0;
-    auto blobGray = [&](int i, int j, int k) {
-      double g = 0;
-      for (const Blob& b : blobs)
-        { const dvec3 q = dvec3(i, j, k) - b.C; g += b.Amp * std::exp(-glm::dot(q, q) / (b.R * b.R)); }
-      return std::min(g, 1000.0);
-    };
     d.FillIndex(
       [&](int i, int j, int k) {
         const double r = u(rng);
         if (r < nanShare)
           return r < 0.5 * nanShare ? std::nan("") : (r < 0.75 * nanShare ? 1e300 : -1e300); // (stored as +-Inf)
-        return blobGray(i, j, k);
+        return blobs.Gray(i, j, k);
       },
-      [&](int i, int j, int k) -> std::int64_t {
-        for (const Blob& b : blobs)
-          if (glm::length(dvec3(i, j, k) - b.C) < 1.3 * b.R)
-            return 100 + b.Label;
-        return 100; // (the label lookup starts at the least label, 100)
-      });
+      // (the label lookup starts at the least label, 100)
+      [&](int i, int j, int k) -> std::int64_t { return 100 + blobs.Label(i, j, k); });
     Frame f = d.MakeFrame();
     // Float gray values as the first of two components: increments other than the labels'.
     std::vector<float> interleaved;
@@ -2144,7 +2150,7 @@ TEST(Randomized, FastCellBitsEqualTheReference)
       for (int k = 0; k < n[2]; ++k)
         for (int j = 0; j < n[1]; ++j)
           for (int i = 0; i < n[0]; ++i)
-            second[d.Index(i, j, k)] = float(1000.0 - blobGray(i, j, k));
+            second[d.Index(i, j, k)] = float(1000.0 - blobs.Gray(i, j, k));
       f.NumberOfVolumes = 2;
       f.Gray[1] = f.Gray[0];
       f.Gray[1].Type = ScalarType::Float32;
@@ -2160,12 +2166,7 @@ TEST(Randomized, FastCellBitsEqualTheReference)
     {
       if (label == 100 && u(rng) < 0.5)
         continue;
-      const double width = 50 + 400 * u(rng);
-      ObjectDesc o = u(rng) < 0.15 ? Manual(label) : Threshold(label, lower, u(rng) < 0.2 ? 1e9 : lower + width);
-      const int relation = pick(3);
-      lower = relation == 0 ? lower + width : (relation == 1 ? lower + 0.5 * width : lower + width + 60);
-      lower = std::fmod(lower, 700.0);
-      o.Visible = u(rng) < 0.8;
+      ObjectDesc o = RandomObject(label, lower, uni, pick);
       o.Volume = f.NumberOfVolumes > 1 ? pick(2) : 0;
       f.Objects.push_back(o);
     }
