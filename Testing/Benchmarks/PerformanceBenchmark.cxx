@@ -472,11 +472,10 @@ int main(int argc, char* argv[])
     size);
   for (const int threads : { 0, 1 })
   {
-    const int side = size;
     ours.Mapper->SetNumberOfThreads(threads);
     vtkNew<vtkRenderWindow> win;
     win->SetOffScreenRendering(1);
-    win->SetSize(side, side);
+    win->SetSize(size, size);
     vtkNew<vtkRenderer> ren;
     vtkNew<vtkVolume> vol;
     vol->SetMapper(ours.Mapper);
@@ -513,8 +512,8 @@ int main(int argc, char* argv[])
       Median(isd), Median(own), still, stillIsd);
   }
   ours.Mapper->SetNumberOfThreads(0);
-  std::printf("\n(window frames: Render + glFinish; the window's own: the mapper's measure of the last window "
-              "frame beyond its rays, which the next frame leaves time for)\n");
+  std::printf("\n(window frames: Render + glFinish; the window's own: the mapper's measure of its window's last "
+              "frame beyond the mapper's own work, which the next frame leaves time for)\n");
   // 3. Volume size: the sphere phantom.
   if (!smoke)
   {
