@@ -215,29 +215,51 @@ int TestAttributedVolumeMapperPick(int, char*[])
     ren->RemoveObserver(tag);
   }
 
-  // The budget leaves the window's measured work its time. Rays made slow (many samples) so
-  // that a full frame takes some 0.2 s: at 4 frames per second asked, a window that spends
-  // 240 ms elsewhere leaves the rays the floor of 37.5 ms, and the resolution drops; without
-  // it they have about 0.22 s.
+  // The budget leaves the window's measured work its time. Rays made slow (many samples, as
+  // many as keep a frame of this build under 0.25 s) so that they, not the window, take most
+  // of a frame F. Asked for 1 / (2 F) frames per second, the rays have 1.8 F, enough for full
+  // resolution; with a renderer that spends 2 F elsewhere only the floor of 0.3 F is left, and
+  // the resolution drops by about sqrt(1 / 0.3).
   {
     const double sampleDistance = mapper->GetSampleDistance();
     const vtkTypeBool autoAdjust = mapper->GetAutoAdjustSampleDistances();
     mapper->AutoAdjustSampleDistancesOff();
-    mapper->SetSampleDistance(0.004);
-    win->SetDesiredUpdateRate(4);
+    auto timed = [&] {
+      const auto start = std::chrono::steady_clock::now();
+      win->Render();
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    double sd = 0.004, f = 0;
+    for (;;)
+    {
+      mapper->SetSampleDistance(sd);
+      timed();
+      f = timed();
+      if (f <= 0.25 || sd >= sampleDistance)
+        break;
+      sd = std::min(sd * f / 0.15, sampleDistance);
+    }
+    std::printf("slow rays: sample distance %g, a still frame %.1f ms (rays %.1f ms)\n", sd, 1e3 * f,
+      1e3 * mapper->GetLastRenderTime());
+    Check(f < 0.5, "a frame under 0.5 s, so that the rate asked exceeds 1 per second");
+    const double rate = 1.0 / (2.0 * f);
+    win->SetDesiredUpdateRate(rate);
     win->Render();
     win->Render();
     const double quick = mapper->GetLastImageSampleDistance();
-    std::printf("4 fps asked, the window's own work %.1f ms: rays %.1f ms at image sample distance %.2f\n",
+    std::printf("%.2f fps asked, the window's own work %.1f ms: rays %.1f ms at image sample distance %.2f\n", rate,
       1e3 * mapper->GetLastWindowOverhead(), 1e3 * mapper->GetLastRenderTime(), quick);
     vtkNew<vtkCallbackCommand> slower;
-    slower->SetCallback(
-      [](vtkObject*, unsigned long, void*, void*) { std::this_thread::sleep_for(std::chrono::milliseconds(240)); });
+    double elsewhere = 2.0 * f;
+    slower->SetClientData(&elsewhere);
+    slower->SetCallback([](vtkObject*, unsigned long, void* seconds, void*) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(*static_cast<double*>(seconds)));
+    });
     const unsigned long tag = ren->AddObserver(vtkCommand::StartEvent, slower);
-    win->Render(); // measures the window's 240 ms
+    win->Render(); // measures the window's 2 F
     win->Render(); // uses them
     const double slowed = mapper->GetLastImageSampleDistance();
-    std::printf("with 240 ms elsewhere: rays %.1f ms at image sample distance %.2f\n",
+    std::printf("with %.1f ms elsewhere: rays %.1f ms at image sample distance %.2f\n", 1e3 * elsewhere,
       1e3 * mapper->GetLastRenderTime(), slowed);
     Check(slowed > 1.2 * quick, "the window's own work lowers the interactive resolution");
     ren->RemoveObserver(tag);
