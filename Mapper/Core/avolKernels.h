@@ -620,12 +620,10 @@ private:
       }
     }
     const std::uint32_t uniform = this->RC.Cells.UniformLabel(this->RC.Cells.Index(cell));
-    std::uint16_t objects[N][N][N]; // [z][y][x]
-    if (uniform != MacroCells::Mixed)
-    {
-      std::fill(&objects[0][0][0], &objects[0][0][0] + N * N * N, this->RC.Lut[uniform]);
-    }
-    else
+    const bool mixed = uniform == MacroCells::Mixed;
+    const std::uint16_t only = mixed ? 0 : this->RC.Lut[uniform]; // the one label's object
+    std::uint16_t objects[N][N][N];                                 // [z][y][x], if mixed
+    if (mixed)
     {
       const index_t* inc = this->LabelSteps.Inc;
       for (int z = 0; z < N; ++z)
@@ -719,9 +717,9 @@ private:
         {
           const int bit = x + S * y + S * S * z;
           bool any = false;
-          if (uniform != MacroCells::Mixed)
+          if (!mixed)
           {
-            any = objects[0][0][0] != 0 && classifies(objects[0][0][0], bit);
+            any = only != 0 && classifies(only, bit);
           }
           else
           {
@@ -739,7 +737,7 @@ private:
             }
           }
           // (In a macro-cell of one label the 4x4x4 ring holds that label only: nothing more.)
-          if (!any && this->Wide && uniform == MacroCells::Mixed)
+          if (!any && this->Wide && mixed)
           {
             const int base[3] = { first[0] + x, first[1] + y, first[2] + z };
             any = this->ForEachRingManual(base, [](std::uint16_t) { return true; });

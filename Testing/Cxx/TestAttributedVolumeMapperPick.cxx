@@ -176,14 +176,21 @@ int TestAttributedVolumeMapperPick(int, char*[])
   Check(mapper->GetLastImageSampleDistance() == 1.0, "the still frame is at full resolution");
 
   // The window frame's work beyond the rays, which the interactive resolution leaves time for,
-  // is measured: here a renderer that spends 200 ms at its start (as other props might).
+  // is measured: here a renderer that spends `elsewhere` seconds at its start (as other props
+  // might), 200 ms first.
+  double elsewhere = 0.2;
   vtkNew<vtkCallbackCommand> slow;
-  slow->SetCallback(
-    [](vtkObject*, unsigned long, void*, void*) { std::this_thread::sleep_for(std::chrono::milliseconds(200)); });
+  slow->SetClientData(&elsewhere);
+  slow->SetCallback([](vtkObject*, unsigned long, void* seconds, void*) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(*static_cast<double*>(seconds)));
+  });
+  auto timed = [&win] {
+    const auto start = std::chrono::steady_clock::now();
+    win->Render();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   const unsigned long slowTag = ren->AddObserver(vtkCommand::StartEvent, slow);
-  const auto t0 = std::chrono::steady_clock::now();
-  win->Render();
-  const double frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double frame = timed();
   const double overhead = mapper->GetLastWindowOverhead();
   std::printf("window frame %.1f ms: rays %.1f ms, beyond them %.1f ms\n", 1e3 * frame,
     1e3 * mapper->GetLastRenderTime(), 1e3 * overhead);
@@ -224,11 +231,6 @@ int TestAttributedVolumeMapperPick(int, char*[])
     const double sampleDistance = mapper->GetSampleDistance();
     const vtkTypeBool autoAdjust = mapper->GetAutoAdjustSampleDistances();
     mapper->AutoAdjustSampleDistancesOff();
-    auto timed = [&] {
-      const auto start = std::chrono::steady_clock::now();
-      win->Render();
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    };
     double sd = 0.004, f = 0;
     for (;;)
     {
@@ -249,13 +251,8 @@ int TestAttributedVolumeMapperPick(int, char*[])
     const double quick = mapper->GetLastImageSampleDistance();
     std::printf("%.2f fps asked, the window's own work %.1f ms: rays %.1f ms at image sample distance %.2f\n", rate,
       1e3 * mapper->GetLastWindowOverhead(), 1e3 * mapper->GetLastRenderTime(), quick);
-    vtkNew<vtkCallbackCommand> slower;
-    double elsewhere = 2.0 * f;
-    slower->SetClientData(&elsewhere);
-    slower->SetCallback([](vtkObject*, unsigned long, void* seconds, void*) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(*static_cast<double*>(seconds)));
-    });
-    const unsigned long tag = ren->AddObserver(vtkCommand::StartEvent, slower);
+    elsewhere = 2.0 * f;
+    const unsigned long tag = ren->AddObserver(vtkCommand::StartEvent, slow);
     win->Render(); // measures the window's 2 F
     win->Render(); // uses them
     const double slowed = mapper->GetLastImageSampleDistance();
