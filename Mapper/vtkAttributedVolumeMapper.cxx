@@ -365,13 +365,15 @@ struct vtkAttributedVolumeMapper::Internals
   // The render windows' frames (StartEvent to EndEvent: every renderer and prop, drawing our
   // image, the swap), for the interactive image sample distance: what a window frame that drew
   // the volume spent beyond the mapper's own work (its renders up to their image's drawing)
-  // does not shrink with the rays. One record per window the mapper renders in.
+  // does not shrink with the rays. One record per window the mapper renders in; a window frame
+  // that did not render the mapper ends its record (no observers left on windows it left).
   struct WindowTiming
   {
     vtkWeakPointer<vtkRenderWindow> Window;
     unsigned long Tags[2] = { 0, 0 };
     std::chrono::steady_clock::time_point Start;
     bool InFrame = false;  // between the window's StartEvent and EndEvent
+    bool Rendered = false; // this frame called the mapper's Render (complete or not)
     double OwnSeconds = 0; // this frame: the mapper's renders, up to drawing their images
     double Pixels = 0;     // this frame: their viewports' pixels
     double Overhead = 0;   // the last frame that drew: its seconds beyond the mapper's own
@@ -402,13 +404,22 @@ struct vtkAttributedVolumeMapper::Internals
       auto* in = static_cast<WindowTiming*>(self);
       in->Start = std::chrono::steady_clock::now();
       in->InFrame = true;
+      in->Rendered = false;
       in->OwnSeconds = 0;
       in->Pixels = 0;
     });
     ended->SetClientData(&t);
-    ended->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    ended->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
       auto* in = static_cast<WindowTiming*>(self);
-      if (in->InFrame && in->Pixels > 0)
+      if (in->InFrame && !in->Rendered)
+      {
+        // The mapper is no longer drawn here: the record goes at the next TimeWindow (VTK keeps
+        // a command alive while it executes, and restarts its walk of a modified list).
+        caller->RemoveObserver(in->Tags[0]);
+        caller->RemoveObserver(in->Tags[1]);
+        in->Window = nullptr;
+      }
+      else if (in->InFrame && in->Pixels > 0)
       {
         const double frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - in->Start).count();
         in->Overhead = std::max(frame - in->OwnSeconds, 0.0);
@@ -1640,6 +1651,10 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const double rate = window ? window->GetDesiredUpdateRate() : 0;
   Internals::WindowTiming* timing = window ? &impl.TimeWindow(window) : nullptr;
   impl.LastWindow = window;
+  if (timing && timing->InFrame)
+  {
+    timing->Rendered = true;
+  }
   const double viewportPixels = double(vw) * vh;
   if (this->AutoAdjustImageSampleDistance && rate > 1 && impl.SecondsPerRay > 0)
   {

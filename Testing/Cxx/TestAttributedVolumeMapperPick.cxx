@@ -220,6 +220,20 @@ int TestAttributedVolumeMapperPick(int, char*[])
       Check(turn == 0 || mapper->GetLastWindowOverhead() < 0.2, "the other window's own work");
     }
     ren->RemoveObserver(tag);
+    // A frame of the window without the mapper ends the mapper's observation of it; drawn
+    // there again, the mapper observes it again.
+    auto observed = [&win2] {
+      return win2->HasObserver(vtkCommand::StartEvent) && win2->HasObserver(vtkCommand::EndEvent);
+    };
+    Check(observed(), "the mapper observes the window it is drawn in");
+    ren2->RemoveVolume(vol2);
+    win2->Render();
+    Check(!win2->HasObserver(vtkCommand::StartEvent) && !win2->HasObserver(vtkCommand::EndEvent),
+      "a frame of the window without the mapper leaves no observer on it");
+    ren2->AddVolume(vol2);
+    win2->Render();
+    win2->Render();
+    Check(observed() && mapper->GetLastWindowOverhead() > 0, "drawn there again: observed and measured again");
   }
 
   // The budget leaves the window's measured work its time. Rays made slow (many samples, as
@@ -260,6 +274,36 @@ int TestAttributedVolumeMapperPick(int, char*[])
       1e3 * mapper->GetLastRenderTime(), slowed);
     Check(slowed > 1.2 * quick, "the window's own work lowers the interactive resolution");
     ren->RemoveObserver(tag);
+
+    // Two renders of the mapper in one window (a second renderer showing the same view) share
+    // the budget by their pixels: each has half the rays of one render alone, about sqrt(2)
+    // its image sample distance. The rate asked leaves one render alone half its rays at full
+    // resolution (over the floor while the window's work is below 2.5 times the rays').
+    const double maximum = mapper->GetMaximumImageSampleDistance();
+    mapper->SetMaximumImageSampleDistance(16);
+    win->SetDesiredUpdateRate(0.0001);
+    win->Render();
+    win->Render();
+    const double rays = mapper->GetLastRenderTime(), beyond = mapper->GetLastWindowOverhead();
+    win->SetDesiredUpdateRate(0.9 / (0.5 * rays + beyond));
+    win->Render();
+    win->Render();
+    const double alone = mapper->GetLastImageSampleDistance();
+    vtkNew<vtkVolume> vol2;
+    vol2->SetMapper(mapper);
+    vtkNew<vtkRenderer> ren2;
+    ren2->AddVolume(vol2);
+    ren2->SetActiveCamera(ren->GetActiveCamera());
+    win->AddRenderer(ren2);
+    win->Render(); // measures the two renders' pixels
+    win->Render(); // shares the budget by them
+    const double shared = mapper->GetLastImageSampleDistance();
+    std::printf("%.2f fps asked (full-resolution rays %.1f ms, the window's own work %.1f ms): image sample "
+                "distance %.2f alone, %.2f for each of two renders\n",
+      win->GetDesiredUpdateRate(), 1e3 * rays, 1e3 * beyond, alone, shared);
+    Check(shared > 1.2 * alone, "two renders in one window share the interactive budget");
+    win->RemoveRenderer(ren2);
+    mapper->SetMaximumImageSampleDistance(maximum);
     win->SetDesiredUpdateRate(0.0001);
     mapper->SetSampleDistance(sampleDistance);
     mapper->SetAutoAdjustSampleDistances(autoAdjust);
