@@ -284,57 +284,96 @@ void MacroCells::ResetCellBits()
   }
 }
 
+namespace
+{
+/// One forward raster pass of the chessboard distance transform over a grid of x-fastest
+/// slices: each cell takes 1 + the least distance of its 13 neighbours visited before it (the
+/// 9 of the previous slice, the 3 of the previous row, the previous cell), if less. The 9 are
+/// the previous slice's 3x3 minimum (along x, then along y), the 3 that row's minimum along x:
+/// a few vectorizable minima per cell instead of 13 bounds-checked loads.
+void ForwardChessboardPass(std::uint8_t* d, const int dims[3])
+{
+  const int nx = dims[0], ny = dims[1];
+  const std::size_t slice = std::size_t(nx) * ny;
+  std::vector<std::uint8_t> alongX(slice), below(slice); // the previous slice's minima
+  auto minAlongX = [nx](const std::uint8_t* row, std::uint8_t* out) {
+    if (nx == 1)
+    {
+      out[0] = row[0];
+      return;
+    }
+    out[0] = std::min(row[0], row[1]);
+    for (int x = 1; x + 1 < nx; ++x)
+    {
+      out[x] = std::min(std::min(row[x - 1], row[x]), row[x + 1]);
+    }
+    out[nx - 1] = std::min(row[nx - 2], row[nx - 1]);
+  };
+  // 1 + a distance, saturated: 255 + 1 never wins over a cell's own 255 either.
+  auto lower = [nx](std::uint8_t* row, const std::uint8_t* from) {
+    for (int x = 0; x < nx; ++x)
+    {
+      row[x] = std::min(row[x], std::uint8_t(from[x] + (from[x] < 255)));
+    }
+  };
+  std::vector<std::uint8_t> above(nx); // the previous row's minimum along x
+  for (int z = 0; z < dims[2]; ++z)
+  {
+    std::uint8_t* s = d + z * slice;
+    if (z > 0)
+    {
+      const std::uint8_t* prev = s - slice;
+      for (int y = 0; y < ny; ++y)
+      {
+        minAlongX(prev + std::size_t(y) * nx, alongX.data() + std::size_t(y) * nx);
+      }
+      for (int y = 0; y < ny; ++y)
+      {
+        const std::uint8_t* lo = alongX.data() + std::size_t(std::max(y - 1, 0)) * nx;
+        const std::uint8_t* mid = alongX.data() + std::size_t(y) * nx;
+        const std::uint8_t* hi = alongX.data() + std::size_t(std::min(y + 1, ny - 1)) * nx;
+        std::uint8_t* out = below.data() + std::size_t(y) * nx;
+        for (int x = 0; x < nx; ++x)
+        {
+          out[x] = std::min({ lo[x], mid[x], hi[x] });
+        }
+      }
+    }
+    for (int y = 0; y < ny; ++y)
+    {
+      std::uint8_t* row = s + std::size_t(y) * nx;
+      if (z > 0)
+      {
+        lower(row, below.data() + std::size_t(y) * nx);
+      }
+      if (y > 0)
+      {
+        minAlongX(row - nx, above.data());
+        lower(row, above.data());
+      }
+      for (int x = 1; x < nx; ++x)
+      {
+        row[x] = std::uint8_t(std::min(int(row[x]), row[x - 1] + 1));
+      }
+    }
+  }
+}
+} // namespace
+
 void MacroCells::ComputeLeaps()
 {
   // The Chebyshev (chessboard) distance to the active cells is the length of the shortest path
   // of steps to any of the 26 neighbours, and two raster passes find it exactly (Rosenfeld and
   // Pfaltz): forward, each cell takes 1 + the least distance of its 13 neighbours visited
   // before it; backward, of the other 13. A path to the nearest active cell can be chosen
-  // monotone along each axis, so each of its pieces lies in one pass's direction.
-  int before[13][3]; // the previous slice (9), the previous row (3), the previous cell (1)
-  int k = 0;
-  for (int oz = -1; oz <= 0; ++oz)
-  {
-    for (int oy = -1; oy <= 1; ++oy)
-    {
-      for (int ox = -1; ox <= 1; ++ox)
-      {
-        if (oz < 0 || oy < 0 || (oy == 0 && ox < 0))
-        {
-          before[k][0] = ox, before[k][1] = oy, before[k][2] = oz;
-          ++k;
-        }
-      }
-    }
-  }
-  const int dims[3] = { this->Dims[0], this->Dims[1], this->Dims[2] };
+  // monotone along each axis, so each of its pieces lies in one pass's direction. The backward
+  // pass is the forward one over the grid mirrored through its centre, which reverses the
+  // x-fastest array. Distances cap at MaxLeap (255).
   std::uint8_t* d = this->Distance.data();
-  for (int step : { 1, -1 })
-  {
-    for (int i = 0; i < dims[2]; ++i)
-    {
-      const int z = step > 0 ? i : dims[2] - 1 - i;
-      for (int j = 0; j < dims[1]; ++j)
-      {
-        const int y = step > 0 ? j : dims[1] - 1 - j;
-        for (int l = 0; l < dims[0]; ++l)
-        {
-          const int x = step > 0 ? l : dims[0] - 1 - l;
-          std::uint8_t& here = d[(std::size_t(z) * dims[1] + y) * dims[0] + x];
-          int best = here;
-          for (int n = 0; n < 13 && best > 1; ++n)
-          {
-            const int q[3] = { x + step * before[n][0], y + step * before[n][1], z + step * before[n][2] };
-            if (q[0] >= 0 && q[0] < dims[0] && q[1] >= 0 && q[1] < dims[1] && q[2] >= 0 && q[2] < dims[2])
-            {
-              best = std::min(best, d[(std::size_t(q[2]) * dims[1] + q[1]) * dims[0] + q[0]] + 1);
-            }
-          }
-          here = std::uint8_t(std::min(best, int(MaxLeap)));
-        }
-      }
-    }
-  }
+  ForwardChessboardPass(d, this->Dims);
+  std::reverse(this->Distance.begin(), this->Distance.end());
+  ForwardChessboardPass(d, this->Dims);
+  std::reverse(this->Distance.begin(), this->Distance.end());
 }
 
 std::size_t MacroCells::MemorySize() const

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -954,6 +955,86 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
     EXPECT_GT(uniformCells, 10);
     EXPECT_GE(farthest, density == 1 ? 3 : 1);
   }
+}
+
+// The leaps are the exact chessboard distance (in cells, capped at MaxLeap) to the nearest
+// active cell, also for few active cells far apart, on thin grids (one cell along an axis),
+// and beyond the cap (a grid of more than 255 cells along x). Active cells are made by a
+// manual object's voxels: a cell is active where its footprint (its voxels, one below and two
+// above) holds one.
+TEST(MacroCells, LeapsAreTheCappedChessboardDistanceOnSparseGrids)
+{
+  std::mt19937 rng(20261218);
+  const int shapes[][3] = { { 1100, 3, 2 }, { 2, 90, 61 }, { 45, 38, 29 }, { 5, 5, 5 }, { 130, 1, 70 } };
+  int compared = 0, beyondCap = 0, wrong = 0;
+  for (const auto& dims : shapes)
+  {
+    for (int trial = 0; trial < 4; ++trial)
+    {
+      const std::size_t n = std::size_t(dims[0]) * dims[1] * dims[2];
+      std::vector<std::uint8_t> labels(n, 0), gray(n, 0);
+      const int marks = 1 + int(rng() % 4);
+      for (int k = 0; k < marks; ++k)
+      {
+        labels[rng() % n] = 1;
+      }
+      if (trial == 0 && &dims == &shapes[0])
+      {
+        std::fill(labels.begin(), labels.end(), 0);
+        labels[0] = 1; // the other end of the grid lies 274 cells away
+      }
+      LabelView lv;
+      lv.Data = labels.data();
+      lv.Type = LabelType::UInt8;
+      lv.Range[0] = 0;
+      lv.Range[1] = 1;
+      VolumeView gv;
+      gv.Data = gray.data();
+      gv.Type = ScalarType::UInt8;
+      for (int a = 0; a < 3; ++a)
+      {
+        lv.Dims[a] = gv.Dims[a] = dims[a];
+      }
+      lv.Inc[0] = gv.Inc[0] = 1;
+      lv.Inc[1] = gv.Inc[1] = dims[0];
+      lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
+      std::vector<ObjectDesc> objects(2);
+      objects[1].Label = 1;
+      objects[1].Manual = true;
+      MacroCells cells;
+      cells.Build(lv, &gv, 1);
+      cells.Activate(objects);
+      const int* cd = cells.CellDims();
+      std::vector<std::array<int, 3>> active;
+      for (int cz = 0; cz < cd[2]; ++cz)
+        for (int cy = 0; cy < cd[1]; ++cy)
+          for (int cx = 0; cx < cd[0]; ++cx)
+          {
+            const int c[3] = { cx, cy, cz };
+            bool on = false;
+            for (int z = std::max(4 * cz - 1, 0); z <= std::min(4 * cz + 5, dims[2] - 1) && !on; ++z)
+              for (int y = std::max(4 * cy - 1, 0); y <= std::min(4 * cy + 5, dims[1] - 1) && !on; ++y)
+                for (int x = std::max(4 * cx - 1, 0); x <= std::min(4 * cx + 5, dims[0] - 1) && !on; ++x)
+                  on = labels[(std::size_t(z) * dims[1] + y) * dims[0] + x] == 1;
+            if (on)
+              active.push_back({ c[0], c[1], c[2] });
+          }
+      for (int cz = 0; cz < cd[2]; ++cz)
+        for (int cy = 0; cy < cd[1]; ++cy)
+          for (int cx = 0; cx < cd[0]; ++cx)
+          {
+            int best = std::numeric_limits<int>::max();
+            for (const auto& q : active)
+              best = std::min(best, std::max({ std::abs(q[0] - cx), std::abs(q[1] - cy), std::abs(q[2] - cz) }));
+            beyondCap += best > MacroCells::MaxLeap;
+            const int c[3] = { cx, cy, cz };
+            wrong += cells.Leap(cells.Index(c)) != std::min(best, int(MacroCells::MaxLeap));
+            ++compared;
+          }
+    }
+  }
+  EXPECT_EQ(wrong, 0) << "of " << compared << " cells";
+  EXPECT_GT(beyondCap, 0); // the cap was reached
 }
 
 } // namespace
