@@ -12,7 +12,8 @@
 //     against FixedPoint's window frame, whose OpenGL work, 14 ms on Mesa llvmpipe, made the
 //     ratio look 0.3 better than it is.)
 //  2. Image size 256^2 .. 2048^2 (head, one view): ms and ms per megapixel.
-//  3. Volume size: the sphere phantom at 128^3 .. 512^3, 512^2 image.
+//  3. Volume size: the sphere phantom at 128^3 .. 512^3, 512^2 image: steady frames, the first frame,
+//     the frame after a change of the table.
 //  4. Threads 1 and 2 (head, 512^2).
 //  5. Interactive: the window asking for 15 frames per second (Render in a window, the
 //     mapper's automatic image sample distance): frame time and the image sample distance used.
@@ -517,7 +518,11 @@ int main(int argc, char* argv[])
   // 3. Volume size: the sphere phantom.
   if (!smoke)
   {
-    std::printf("\n## Volume size (sphere phantom, R = 0.35 of the grid, 512^2)\n\n| grid | ms |\n|---|---|\n");
+    std::printf("\n## Volume size (sphere phantom, R = 0.35 of the grid, 512^2)\n\nsteady: a frame with everything "
+                "built (median of 3); first: the first frame (the macro-cells built from the data); after a table "
+                "change: the frame after the sphere's range changes (re-activation, the classifiable bits "
+                "recomputed where the rays sample; median of 3)\n\n| grid | steady ms | first ms | after a table "
+                "change ms |\n|---|---|---|---|\n");
     for (int n : { 128, 256, 512 })
     {
       vtkNew<vtkAnalyticPhantomSource> src;
@@ -532,11 +537,16 @@ int main(int argc, char* argv[])
       c->DeepCopy(o.Renderer->GetActiveCamera());
       c->Azimuth(30);
       c->Elevation(20);
-      o.Frame(c, 512, 512);
-      std::vector<double> a;
+      const double first = o.Frame(c, 512, 512);
+      std::vector<double> a, changed;
       for (int k = 0; k < 3; ++k)
         a.push_back(o.Frame(c, 512, 512));
-      std::printf("| %d^3 | %.1f |\n", n, Median(a));
+      for (int k = 0; k < 3; ++k)
+      {
+        o.Table->SetRange(1, 100, k % 2 ? 255 : 254);
+        changed.push_back(o.Frame(c, 512, 512));
+      }
+      std::printf("| %d^3 | %.1f | %.1f | %.1f |\n", n, Median(a), first, Median(changed));
     }
   }
   return 0;
