@@ -28,11 +28,13 @@
 #include "vtkPropPicker.h"
 #include "vtkVolume.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <thread>
+#include <vector>
 
 namespace
 {
@@ -278,7 +280,9 @@ int TestAttributedVolumeMapperPick(int, char*[])
     // Two renders of the mapper in one window (a second renderer showing the same view) share
     // the budget by their pixels: each has half the rays of one render alone, about sqrt(2)
     // its image sample distance. The rate asked leaves one render alone half its rays at full
-    // resolution (over the floor while the window's work is below 2.5 times the rays').
+    // resolution (over the floor while the window's work is below 2.5 times the rays'). The
+    // time per ray the budget is divided by is measured as the frames go, and other work on
+    // the machine moves it: the median of three rounds of both.
     const double maximum = mapper->GetMaximumImageSampleDistance();
     mapper->SetMaximumImageSampleDistance(16);
     win->SetDesiredUpdateRate(0.0001);
@@ -286,23 +290,29 @@ int TestAttributedVolumeMapperPick(int, char*[])
     win->Render();
     const double rays = mapper->GetLastRenderTime(), beyond = mapper->GetLastWindowOverhead();
     win->SetDesiredUpdateRate(0.9 / (0.5 * rays + beyond));
-    win->Render();
-    win->Render();
-    const double alone = mapper->GetLastImageSampleDistance();
     vtkNew<vtkVolume> vol2;
     vol2->SetMapper(mapper);
     vtkNew<vtkRenderer> ren2;
     ren2->AddVolume(vol2);
     ren2->SetActiveCamera(ren->GetActiveCamera());
-    win->AddRenderer(ren2);
-    win->Render(); // measures the two renders' pixels
-    win->Render(); // shares the budget by them
-    const double shared = mapper->GetLastImageSampleDistance();
-    std::printf("%.2f fps asked (full-resolution rays %.1f ms, the window's own work %.1f ms): image sample "
-                "distance %.2f alone, %.2f for each of two renders\n",
-      win->GetDesiredUpdateRate(), 1e3 * rays, 1e3 * beyond, alone, shared);
-    Check(shared > 1.2 * alone, "two renders in one window share the interactive budget");
-    win->RemoveRenderer(ren2);
+    std::vector<double> ratios;
+    for (int round = 0; round < 3; ++round)
+    {
+      win->Render(); // measures one render's pixels
+      win->Render(); // uses them
+      const double alone = mapper->GetLastImageSampleDistance();
+      win->AddRenderer(ren2);
+      win->Render(); // measures the two renders' pixels
+      win->Render(); // shares the budget by them
+      const double shared = mapper->GetLastImageSampleDistance();
+      win->RemoveRenderer(ren2);
+      std::printf("%.2f fps asked (full-resolution rays %.1f ms, the window's own work %.1f ms): image sample "
+                  "distance %.2f alone, %.2f for each of two renders\n",
+        win->GetDesiredUpdateRate(), 1e3 * rays, 1e3 * beyond, alone, shared);
+      ratios.push_back(shared / alone);
+    }
+    std::sort(ratios.begin(), ratios.end());
+    Check(ratios[1] > 1.2, "two renders in one window share the interactive budget");
     mapper->SetMaximumImageSampleDistance(maximum);
     win->SetDesiredUpdateRate(0.0001);
     mapper->SetSampleDistance(sampleDistance);
