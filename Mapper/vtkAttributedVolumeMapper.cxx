@@ -43,6 +43,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <type_traits>
@@ -1402,9 +1403,21 @@ std::string OrOutOfMemory(F&& f, C cleanUp = [] {})
   }
 }
 
-/// The caster's Prepare; out of memory, its caches are rebuilt on the next frame.
-std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame)
+/// The caster's Prepare, its rebuilds divided among the frame's threads (vtkSMPTools, as many
+/// as its rays get); out of memory, its caches are rebuilt on the next frame.
+std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame, int numberOfThreads)
 {
+  avol::Parallelism parallel;
+  parallel.Workers = numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads();
+  parallel.Run = [](int count, const std::function<void(int)>& task) {
+    vtkSMPTools::For(0, count, 1, [&task](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType i = begin; i < end; ++i)
+      {
+        task(int(i));
+      }
+    });
+  };
+  caster.SetParallelism(parallel);
   return OrOutOfMemory([&] { return caster.Prepare(frame); }, [&] { caster.InvalidateData(); });
 }
 
@@ -1579,7 +1592,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   }
   if (prep.empty())
   {
-    prep = PrepareOrOutOfMemory(this->Impl->Caster, frame);
+    prep = PrepareOrOutOfMemory(this->Impl->Caster, frame, this->NumberOfThreads);
   }
   if (!prep.empty())
   {
@@ -1707,7 +1720,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       frame.DepthLimit = impl.DepthLimit.data();
       this->LastDepthRead = true;
     }
-    err = PrepareOrOutOfMemory(impl.Caster, frame);
+    err = PrepareOrOutOfMemory(impl.Caster, frame, this->NumberOfThreads);
   }
   if (!err.empty())
   {

@@ -67,18 +67,27 @@ struct RangeSummary
   }
 };
 
-/// Summarizes, for every cell, the voxels any of its samples can touch (VoxelSpan along each
-/// axis). The spans of neighbouring cells overlap (Size + 3 voxels each), so the reduction is
-/// separable: along x per voxel row, then along y per slice, then each slice is merged into the
-/// cells whose z span holds it. Every voxel is read once per cell span along x only (about
-/// (Size + 3) / Size times) instead of (Size + 3)^3 / Size^3 times.
+/// Summarizes, for the cells of slabs [cz0, cz1) (`cells`: theirs, from slab cz0 on), the voxels
+/// any of their samples can touch (VoxelSpan along each axis). The spans of neighbouring cells
+/// overlap (Size + 3 voxels each), so the reduction is separable: along x per voxel row, then
+/// along y per slice, then each slice is merged into the cells whose z span holds it. Every
+/// voxel is read once per cell span along x only (about (Size + 3) / Size times) instead of
+/// (Size + 3)^3 / Size^3 times; slabs summarized apart read the 3 slices between them twice.
 template <class Summary, class T>
-void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], const int cdims[3], std::vector<Summary>& cells)
+void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], const int cdims[3], int cz0, int cz1,
+  std::vector<Summary>& cells)
 {
   const std::size_t cx = std::size_t(cdims[0]), cy = std::size_t(cdims[1]);
-  cells.assign(cx * cy * std::size_t(cdims[2]), Summary());
+  cells.assign(cx * cy * std::size_t(cz1 - cz0), Summary());
+  if (cz1 <= cz0)
+  {
+    return;
+  }
   std::vector<Summary> rows(std::size_t(dims[1]) * cx), slice(cy * cx);
-  for (int z = 0; z < dims[2]; ++z)
+  int zLo, zHi, unused;
+  VoxelSpan(cz0, dims[2], zLo, unused);
+  VoxelSpan(cz1 - 1, dims[2], unused, zHi);
+  for (int z = zLo; z <= zHi; ++z)
   {
     for (int y = 0; y < dims[1]; ++y)
     {
@@ -111,8 +120,8 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
     }
     // The cells whose span [c Size - 1, c Size + Size + 1] holds slice z (from one at or below
     // the first of them).
-    const int first = std::max(z - MacroCells::Size - 1, 0) / MacroCells::Size;
-    for (int c = first; c < cdims[2]; ++c)
+    const int first = std::max(std::max(z - MacroCells::Size - 1, 0) / MacroCells::Size, cz0);
+    for (int c = first; c < cz1; ++c)
     {
       int z0, z1;
       VoxelSpan(c, dims[2], z0, z1);
@@ -124,7 +133,7 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
       {
         continue;
       }
-      Summary* out = cells.data() + std::size_t(c) * cy * cx;
+      Summary* out = cells.data() + std::size_t(c - cz0) * cy * cx;
       for (std::size_t i = 0; i < cy * cx; ++i)
       {
         out[i].Merge(slice[i]);
@@ -133,33 +142,36 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
   }
 }
 
+/// The labels' summary of the cells of slabs [cz0, cz1).
 template <class L>
-void ScanLabels(const LabelView& v, const int cdims[3], std::vector<std::uint64_t>& sig,
-  std::vector<std::uint32_t>& uniform)
+void ScanLabels(const LabelView& v, const int cdims[3], int cz0, int cz1, std::uint64_t* sig, std::uint32_t* uniform)
 {
   std::vector<LabelSummary<L>> cells;
-  SummarizeCells(static_cast<const L*>(v.Data), v.Inc, v.Dims, cdims, cells);
+  SummarizeCells(static_cast<const L*>(v.Data), v.Inc, v.Dims, cdims, cz0, cz1, cells);
+  const std::size_t first = std::size_t(cdims[0]) * cdims[1] * cz0;
   for (std::size_t c = 0; c < cells.size(); ++c)
   {
-    sig[c] = cells[c].Bits;
-    uniform[c] = cells[c].Lo == cells[c].Hi ? std::uint32_t(cells[c].Lo - v.Range[0]) : MacroCells::Mixed;
+    sig[first + c] = cells[c].Bits;
+    uniform[first + c] = cells[c].Lo == cells[c].Hi ? std::uint32_t(cells[c].Lo - v.Range[0]) : MacroCells::Mixed;
   }
 }
 
+/// A classification volume's range over the cells of slabs [cz0, cz1).
 template <class T>
-void ScanRange(const VolumeView& v, const int cdims[3], float* mn, float* mx)
+void ScanRange(const VolumeView& v, const int cdims[3], int cz0, int cz1, float* mn, float* mx)
 {
   std::vector<RangeSummary<T>> cells;
-  SummarizeCells(static_cast<const T*>(v.Data), v.Inc, v.Dims, cdims, cells);
+  SummarizeCells(static_cast<const T*>(v.Data), v.Inc, v.Dims, cdims, cz0, cz1, cells);
+  const std::size_t first = std::size_t(cdims[0]) * cdims[1] * cz0;
   for (std::size_t c = 0; c < cells.size(); ++c)
   {
-    mn[c] = cells[c].Lo;
-    mx[c] = cells[c].Hi;
+    mn[first + c] = cells[c].Lo;
+    mx[first + c] = cells[c].Hi;
   }
 }
 } // namespace
 
-void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes)
+void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par)
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -176,17 +188,28 @@ void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numb
   this->Distance.assign(n, 0);
   this->Words.reset(new std::atomic<std::uint64_t>[n]);
   this->Ready.reset(new std::atomic<std::uint8_t>[n]);
-  this->ResetCellBits();
-  DispatchLabel(labels.Type, [&](auto tag) { ScanLabels<decltype(tag)>(labels, this->Dims, this->Signature, this->Uniform); });
-  for (int v = 0; v < numberOfVolumes; ++v)
-  {
+  this->ResetCellBits(par);
+  // One task per array and slab of cells.
+  const int pieces = par.Pieces(this->Dims[2]);
+  par.For(pieces * (1 + numberOfVolumes), [&](int task) {
+    const int array = task / pieces, k = task % pieces;
+    const int cz0 = int(Parallelism::Begin(k, pieces, this->Dims[2]));
+    const int cz1 = int(Parallelism::Begin(k + 1, pieces, this->Dims[2]));
+    if (array == 0)
+    {
+      DispatchLabel(labels.Type, [&](auto tag) {
+        ScanLabels<decltype(tag)>(labels, this->Dims, cz0, cz1, this->Signature.data(), this->Uniform.data());
+      });
+      return;
+    }
+    const int v = array - 1;
     DispatchScalar(gray[v].Type, [&](auto tag) {
-      ScanRange<decltype(tag)>(gray[v], this->Dims, this->Min.data() + v * n, this->Max.data() + v * n);
+      ScanRange<decltype(tag)>(gray[v], this->Dims, cz0, cz1, this->Min.data() + v * n, this->Max.data() + v * n);
     });
-  }
+  });
 }
 
-void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
+void MacroCells::Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par)
 {
   // Objects by signature bit, visible ones only: hidden objects never make a cell active.
   std::vector<const ObjectDesc*> byBit[64];
@@ -197,35 +220,36 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects)
       byBit[LabelBit(objects[o].Label)].push_back(&objects[o]);
     }
   }
-  const std::size_t n = this->Signature.size();
-  for (std::size_t c = 0; c < n; ++c)
-  {
-    bool active = false;
-    for (std::uint64_t bits = this->Signature[c]; bits && !active; bits &= bits - 1)
+  par.ForRanges((long long)(this->Signature.size()), [&](long long begin, long long end) {
+    for (std::size_t c = std::size_t(begin); c < std::size_t(end); ++c)
     {
-      for (const ObjectDesc* o : byBit[__builtin_ctzll(bits)])
-      {
-        if (o->Manual || o->ColorClass)
-        {
-          active = true;
-          break;
-        }
-        // The kernel compares float values with float bounds.
-        if (RangeMeets(this->Min[o->Volume * n + c], this->Max[o->Volume * n + c], float(o->Lower), float(o->Upper)))
-        {
-          active = true;
-          break;
-        }
-      }
+      this->Distance[c] = this->ActiveFor(c, byBit) ? 0 : MaxLeap;
     }
-    this->Distance[c] = active ? 0 : MaxLeap;
-  }
+  });
   this->ComputeLeaps();
-  this->ComputeBoxes();
-  this->ResetCellBits();
+  this->ComputeBoxes(par);
+  this->ResetCellBits(par);
 }
 
-void MacroCells::ComputeBoxes()
+bool MacroCells::ActiveFor(std::size_t c, const std::vector<const ObjectDesc*> byBit[64]) const
+{
+  const std::size_t n = this->Signature.size();
+  for (std::uint64_t bits = this->Signature[c]; bits; bits &= bits - 1)
+  {
+    for (const ObjectDesc* o : byBit[__builtin_ctzll(bits)])
+    {
+      // The kernel compares float values with float bounds.
+      if (o->Manual || o->ColorClass ||
+        RangeMeets(this->Min[o->Volume * n + c], this->Max[o->Volume * n + c], float(o->Lower), float(o->Upper)))
+      {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+void MacroCells::ComputeBoxes(const Parallelism& par)
 {
   this->Boxes.clear();
   this->BoxesValid = this->Dims[0] <= 65535 && this->Dims[1] <= 65535 && this->Dims[2] <= 65535;
@@ -234,54 +258,73 @@ void MacroCells::ComputeBoxes()
     return;
   }
   constexpr int B = BlockSize;
-  for (int bz = 0; bz < this->Dims[2]; bz += B)
-  {
-    for (int by = 0; by < this->Dims[1]; by += B)
+  // Slabs of blocks apart, then concatenated in slab order: the order of one pass.
+  const int blocks = (this->Dims[2] + B - 1) / B;
+  const int pieces = par.Pieces(blocks);
+  std::vector<std::vector<Box>> found(pieces);
+  par.For(pieces, [&](int k) {
+    const int end = int(Parallelism::Begin(k + 1, pieces, blocks)) * B;
+    for (int bz = int(Parallelism::Begin(k, pieces, blocks)) * B; bz < end; bz += B)
     {
-      for (int bx = 0; bx < this->Dims[0]; bx += B)
+      for (int by = 0; by < this->Dims[1]; by += B)
       {
-        int lo[3] = { this->Dims[0], this->Dims[1], this->Dims[2] }, hi[3] = { -1, -1, -1 };
-        for (int z = bz; z < std::min(bz + B, this->Dims[2]); ++z)
+        for (int bx = 0; bx < this->Dims[0]; bx += B)
         {
-          for (int y = by; y < std::min(by + B, this->Dims[1]); ++y)
+          int lo[3] = { this->Dims[0], this->Dims[1], this->Dims[2] }, hi[3] = { -1, -1, -1 };
+          for (int z = bz; z < std::min(bz + B, this->Dims[2]); ++z)
           {
-            for (int x = bx; x < std::min(bx + B, this->Dims[0]); ++x)
+            for (int y = by; y < std::min(by + B, this->Dims[1]); ++y)
             {
-              const int c[3] = { x, y, z };
-              if (this->Distance[this->Index(c)] == 0)
+              for (int x = bx; x < std::min(bx + B, this->Dims[0]); ++x)
               {
-                for (int a = 0; a < 3; ++a)
+                const int c[3] = { x, y, z };
+                if (this->Distance[this->Index(c)] == 0)
                 {
-                  lo[a] = std::min(lo[a], c[a]);
-                  hi[a] = std::max(hi[a], c[a]);
+                  for (int a = 0; a < 3; ++a)
+                  {
+                    lo[a] = std::min(lo[a], c[a]);
+                    hi[a] = std::max(hi[a], c[a]);
+                  }
                 }
               }
             }
           }
+          if (hi[0] < 0)
+          {
+            continue;
+          }
+          Box box;
+          for (int a = 0; a < 3; ++a)
+          {
+            box.Lo[a] = std::uint16_t(lo[a]);
+            box.Hi[a] = std::uint16_t(hi[a]);
+          }
+          found[k].push_back(box);
         }
-        if (hi[0] < 0)
-        {
-          continue;
-        }
-        Box box;
-        for (int a = 0; a < 3; ++a)
-        {
-          box.Lo[a] = std::uint16_t(lo[a]);
-          box.Hi[a] = std::uint16_t(hi[a]);
-        }
-        this->Boxes.push_back(box);
       }
     }
+  });
+  std::size_t total = 0;
+  for (const std::vector<Box>& f : found)
+  {
+    total += f.size();
+  }
+  this->Boxes.reserve(total);
+  for (const std::vector<Box>& f : found)
+  {
+    this->Boxes.insert(this->Boxes.end(), f.begin(), f.end());
   }
   this->Boxes.shrink_to_fit();
 }
 
-void MacroCells::ResetCellBits()
+void MacroCells::ResetCellBits(const Parallelism& par)
 {
-  for (std::size_t c = 0; c < this->Signature.size(); ++c)
-  {
-    this->Ready[c].store(0, std::memory_order_relaxed);
-  }
+  par.ForRanges((long long)(this->Signature.size()), [&](long long begin, long long end) {
+    for (std::size_t c = std::size_t(begin); c < std::size_t(end); ++c)
+    {
+      this->Ready[c].store(0, std::memory_order_relaxed);
+    }
+  });
 }
 
 namespace

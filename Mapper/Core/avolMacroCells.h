@@ -30,6 +30,7 @@
 #define avolMacroCells_h
 
 #include "avolFrame.h"
+#include "avolParallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -58,10 +59,10 @@ class MacroCells
 public:
   static constexpr int Size = 4;
 
-  /// Scans the data (labels and each classification volume).
-  void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes);
+  /// Scans the data (labels and each classification volume); `par` divides the scan.
+  void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par = Parallelism());
   /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder).
-  void Activate(const std::vector<ObjectDesc>& objects);
+  void Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par = Parallelism());
 
   const int* CellDims() const { return this->Dims; }
   /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).
@@ -102,7 +103,7 @@ public:
   }
   /// Forgets every cell's classifiable bits (Activate does it too): for a change of what the
   /// kernels' ComputeCellBits depends on beyond the table (WideIndicator).
-  void ResetCellBits();
+  void ResetCellBits(const Parallelism& par = Parallelism());
   /// A box of cells, [Lo, Hi] inclusive, in cell coordinates.
   struct Box
   {
@@ -144,8 +145,10 @@ private:
     return bits;
   }
 
+  /// Whether a visible object (objects by signature bit) can be classified in cell c.
+  bool ActiveFor(std::size_t c, const std::vector<const ObjectDesc*> byBit[64]) const;
   void ComputeLeaps();
-  void ComputeBoxes();
+  void ComputeBoxes(const Parallelism& par);
 
   int Dims[3] = { 0, 0, 0 };
   int NumberOfVolumes = 0;

@@ -79,69 +79,87 @@ double UsableWidth(double width)
 /// object without finite values. Neither another object's values nor its label change it.
 template <class G, class L>
 void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vector<std::uint16_t>& lut,
-  const std::vector<int>& volume, int v, std::vector<std::array<double, 2>>& range)
+  const std::vector<int>& volume, int v, std::vector<std::array<double, 2>>& range, const Parallelism& par)
 {
   constexpr int B = 4;
   const G* gray = static_cast<const G*>(gv.Data);
   const L* labels = static_cast<const L*>(lv.Data);
   const std::size_t objects = volume.size();
-  std::vector<std::vector<float>> lows(objects), highs(objects);
-  struct Entry
-  {
-    std::uint16_t Object;
-    float Lo, Hi;
-  };
-  Entry block[B * B * B];
   const int* d = lv.Dims;
-  for (int bz = 0; bz < d[2]; bz += B)
-    for (int by = 0; by < d[1]; by += B)
-      for (int bx = 0; bx < d[0]; bx += B)
-      {
-        int n = 0;
-        for (int z = bz; z < std::min(bz + B, d[2]); ++z)
-          for (int y = by; y < std::min(by + B, d[1]); ++y)
-            for (int x = bx; x < std::min(bx + B, d[0]); ++x)
-            {
-              const std::int64_t at = std::int64_t(labels[x * lv.Inc[0] + y * lv.Inc[1] + z * lv.Inc[2]]) - lv.Range[0];
-              const std::uint16_t o = at >= 0 && at < std::int64_t(lut.size()) ? lut[std::size_t(at)] : 0;
-              if (o == 0 || volume[o] != v)
-              {
-                continue;
-              }
-              const float g = float(gray[x * gv.Inc[0] + y * gv.Inc[1] + z * gv.Inc[2]]);
-              if (!std::isfinite(g))
-              {
-                continue;
-              }
-              int k = 0;
-              while (k < n && block[k].Object != o)
-              {
-                ++k;
-              }
-              if (k == n)
-              {
-                block[n++] = Entry{ o, g, g };
-              }
-              block[k].Lo = std::min(block[k].Lo, g);
-              block[k].Hi = std::max(block[k].Hi, g);
-            }
-        for (int k = 0; k < n; ++k)
+  // The blocks' extremes per object, gathered by slabs of blocks apart (the k-th lowest and
+  // highest below do not depend on their order).
+  const int slabs = (d[2] + B - 1) / B;
+  const int pieces = par.Pieces(slabs);
+  std::vector<std::vector<std::vector<float>>> lows(pieces), highs(pieces);
+  par.For(pieces, [&](int piece) {
+    std::vector<std::vector<float>>& lo = lows[piece];
+    std::vector<std::vector<float>>& hi = highs[piece];
+    lo.resize(objects);
+    hi.resize(objects);
+    struct Entry
+    {
+      std::uint16_t Object;
+      float Lo, Hi;
+    };
+    Entry block[B * B * B];
+    const int end = int(Parallelism::Begin(piece + 1, pieces, slabs)) * B;
+    for (int bz = int(Parallelism::Begin(piece, pieces, slabs)) * B; bz < end; bz += B)
+      for (int by = 0; by < d[1]; by += B)
+        for (int bx = 0; bx < d[0]; bx += B)
         {
-          lows[block[k].Object].push_back(block[k].Lo);
-          highs[block[k].Object].push_back(block[k].Hi);
+          int n = 0;
+          for (int z = bz; z < std::min(bz + B, d[2]); ++z)
+            for (int y = by; y < std::min(by + B, d[1]); ++y)
+              for (int x = bx; x < std::min(bx + B, d[0]); ++x)
+              {
+                const std::int64_t at =
+                  std::int64_t(labels[x * lv.Inc[0] + y * lv.Inc[1] + z * lv.Inc[2]]) - lv.Range[0];
+                const std::uint16_t o = at >= 0 && at < std::int64_t(lut.size()) ? lut[std::size_t(at)] : 0;
+                if (o == 0 || volume[o] != v)
+                {
+                  continue;
+                }
+                const float g = float(gray[x * gv.Inc[0] + y * gv.Inc[1] + z * gv.Inc[2]]);
+                if (!std::isfinite(g))
+                {
+                  continue;
+                }
+                int k = 0;
+                while (k < n && block[k].Object != o)
+                {
+                  ++k;
+                }
+                if (k == n)
+                {
+                  block[n++] = Entry{ o, g, g };
+                }
+                block[k].Lo = std::min(block[k].Lo, g);
+                block[k].Hi = std::max(block[k].Hi, g);
+              }
+          for (int k = 0; k < n; ++k)
+          {
+            lo[block[k].Object].push_back(block[k].Lo);
+            hi[block[k].Object].push_back(block[k].Hi);
+          }
         }
-      }
+  });
   for (std::size_t o = 1; o < objects; ++o)
   {
-    const std::size_t m = lows[o].size();
+    std::vector<float> low = std::move(lows[0][o]), high = std::move(highs[0][o]);
+    for (int piece = 1; piece < pieces; ++piece)
+    {
+      low.insert(low.end(), lows[piece][o].begin(), lows[piece][o].end());
+      high.insert(high.end(), highs[piece][o].begin(), highs[piece][o].end());
+    }
+    const std::size_t m = low.size();
     if (!m)
     {
       continue;
     }
     const std::size_t k = std::min(8 + m / 1000, m / 8);
-    std::nth_element(lows[o].begin(), lows[o].begin() + k, lows[o].end());
-    std::nth_element(highs[o].begin(), highs[o].begin() + k, highs[o].end(), std::greater<float>());
-    range[o] = { double(lows[o][k]), double(highs[o][k]) }; // (k <= m / 8: lo <= hi)
+    std::nth_element(low.begin(), low.begin() + k, low.end());
+    std::nth_element(high.begin(), high.begin() + k, high.end(), std::greater<float>());
+    range[o] = { double(low[k]), double(high[k]) }; // (k <= m / 8: lo <= hi)
   }
 }
 
@@ -346,7 +364,7 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   if (dataChanged)
   {
-    this->Cells.Build(lv, frame.Gray.data(), frame.NumberOfVolumes);
+    this->Cells.Build(lv, frame.Gray.data(), frame.NumberOfVolumes, this->Par);
     this->DataValid = true;
     ++this->DataBuilds;
   }
@@ -359,12 +377,12 @@ std::string RayCaster::Prepare(const Frame& frame)
   const bool wide = WideIndicator(frame.Settings);
   if (wide != this->BitsWide)
   {
-    this->Cells.ResetCellBits();
+    this->Cells.ResetCellBits(this->Par);
     this->BitsWide = wide;
   }
   if (tableChanged || dataChanged)
   {
-    this->Cells.Activate(withPlaceholder);
+    this->Cells.Activate(withPlaceholder, this->Par);
     this->ActivatedFor = frame.Objects;
     ++this->TableBuilds;
     // Each object's gray range where its label is (ObjectGrayRanges), NaN where it has none:
@@ -391,7 +409,8 @@ std::string RayCaster::Prepare(const Frame& frame)
         }
         DispatchScalar(frame.Gray[v].Type, [&](auto g) {
           DispatchLabel(lv.Type, [&](auto l) {
-            ObjectGrayRanges<decltype(g), decltype(l)>(frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges);
+            ObjectGrayRanges<decltype(g), decltype(l)>(
+              frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges, this->Par);
           });
         });
       }
@@ -547,8 +566,9 @@ void RayCaster::PrepareFootprint()
   const double depthAtZero = glm::dot(n, dvec3(f.IndexToWorld[3])) - offset;
   // Rounding of the depth bound: half a voxel to spare.
   const double slack = 0.5 * this->VoxelSize;
-  for (const MacroCells::Box& box : this->Cells.ActiveBoxes())
-  {
+  // Each box lowers the bound of the tiles its image covers. Boxes in pieces of at least 2048
+  // (about 0.2 ms), each piece into a footprint of its own but the first, merged by minima.
+  auto addBox = [&](const MacroCells::Box& box, float* footprint) {
     double lo[3], hi[3];
     box.IndexBounds(this->DomainLo, lo, hi);
     const dvec3 lo3(lo[0], lo[1], lo[2]);
@@ -580,7 +600,7 @@ void RayCaster::PrepareFootprint()
     }
     if (!(deepest >= 0))
     {
-      continue; // wholly behind the near plane, where no ray goes
+      return; // wholly behind the near plane, where no ray goes
     }
     // The image of the box's part beyond the near plane: its corners there and the points
     // where its edges cross the plane (all in front of the eye).
@@ -621,7 +641,7 @@ void RayCaster::PrepareFootprint()
     {
       if (!(x1 >= -2 && x0 <= f.Width + 1 && y1 >= -2 && y0 <= f.Height + 1))
       {
-        continue; // off the image (or not finite)
+        return; // off the image (or not finite)
       }
       // The pixels whose centre (i, j) lies in the box's image, with a thousandth of a pixel
       // to spare for rounding (the projection and the rays agree to about 1e-10 pixel).
@@ -632,7 +652,7 @@ void RayCaster::PrepareFootprint()
       j1 = int(std::min(std::floor(y1 + spare), f.Height - 1.0));
       if (i1 < i0 || j1 < j0)
       {
-        continue; // between pixel centres: no ray meets the box
+        return; // between pixel centres: no ray meets the box
       }
     }
     // Stored as a float, rounded down (and never beyond the float range).
@@ -641,11 +661,29 @@ void RayCaster::PrepareFootprint()
     start = double(start) > bound ? std::nextafter(start, -std::numeric_limits<float>::infinity()) : start;
     for (int tj = j0 / T; tj <= j1 / T; ++tj)
     {
-      float* row = this->Footprint.data() + std::size_t(tj) * tx;
+      float* row = footprint + std::size_t(tj) * tx;
       for (int ti = i0 / T; ti <= i1 / T; ++ti)
       {
         row[ti] = std::min(row[ti], start);
       }
+    }
+  };
+  const std::vector<MacroCells::Box>& boxes = this->Cells.ActiveBoxes();
+  const int pieces = this->Par.Pieces((long long)(boxes.size() / 2048));
+  std::vector<std::vector<float>> more(std::size_t(pieces - 1), std::vector<float>(this->Footprint.size(), float(inf)));
+  this->Par.For(pieces, [&](int k) {
+    float* footprint = k == 0 ? this->Footprint.data() : more[std::size_t(k - 1)].data();
+    const std::size_t end = std::size_t(Parallelism::Begin(k + 1, pieces, (long long)(boxes.size())));
+    for (std::size_t b = std::size_t(Parallelism::Begin(k, pieces, (long long)(boxes.size()))); b < end; ++b)
+    {
+      addBox(boxes[b], footprint);
+    }
+  });
+  for (const std::vector<float>& m : more)
+  {
+    for (std::size_t t = 0; t < m.size(); ++t)
+    {
+      this->Footprint[t] = std::min(this->Footprint[t], m[t]);
     }
   }
 }

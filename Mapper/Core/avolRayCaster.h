@@ -12,6 +12,7 @@
 
 #include "avolFrame.h"
 #include "avolMacroCells.h"
+#include "avolParallel.h"
 
 #include <array>
 #include <limits>
@@ -42,6 +43,9 @@ public:
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
+  /// The threads Prepare may divide its work among (none by default); the results do not
+  /// depend on them.
+  void SetParallelism(const Parallelism& parallel) { this->Par = parallel; }
   /// The data (any array of the frame) changed: macro-cell statistics are rebuilt.
   void InvalidateData() { this->DataValid = false; }
   /// Validates the frame and prepares rendering. Returns an empty string, or a message saying
@@ -134,6 +138,7 @@ public:
   bool MultiVolume = false;
 
 private:
+  Parallelism Par;
   bool DataValid = false;
   int DataBuilds = 0, TableBuilds = 0;
   // The table the lookup table and active cells were made for (only the fields they use).

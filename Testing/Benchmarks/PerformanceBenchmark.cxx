@@ -13,7 +13,8 @@
 //     ratio look 0.3 better than it is.)
 //  2. Image size 256^2 .. 2048^2 (head, one view): ms and ms per megapixel.
 //  3. Volume size: the sphere phantom at 128^3 .. 512^3, 512^2 image: steady frames, the first frame,
-//     the frame after a change of the table.
+//     what a change of the data adds to a frame (2 threads and 1), the frame after a change of the
+//     table.
 //  4. Threads 1 and 2 (head, 512^2).
 //  5. Interactive: the window asking for 15 frames per second (Render in a window, the
 //     mapper's automatic image sample distance): frame time and the image sample distance used.
@@ -519,10 +520,12 @@ int main(int argc, char* argv[])
   if (!smoke)
   {
     std::printf("\n## Volume size (sphere phantom, R = 0.35 of the grid, 512^2)\n\nsteady: a frame with everything "
-                "built (median of 3); first: the first frame (the macro-cells built from the data); after a table "
-                "change: the frame after the sphere's range changes (re-activation, the classifiable bits "
-                "recomputed where the rays sample; median of 3)\n\n| grid | steady ms | first ms | after a table "
-                "change ms |\n|---|---|---|---|\n");
+                "built; first: the first frame (the macro-cells built from the data); a data change: what a frame "
+                "after the image is Modified() takes beyond a steady frame at the same number of threads (VTK's "
+                "scalar ranges, the macro-cells' scan, the objects' gray ranges, all divided among the threads); a "
+                "table change: the frame after the sphere's range changes (re-activation, the classifiable bits "
+                "recomputed where the rays sample). Medians of 3.\n\n| grid | steady ms | first ms | a data change, "
+                "2 threads: + ms | 1 thread: + ms | a table change: frame ms |\n|---|---|---|---|---|---|\n");
     for (int n : { 128, 256, 512 })
     {
       vtkNew<vtkAnalyticPhantomSource> src;
@@ -538,15 +541,30 @@ int main(int argc, char* argv[])
       c->Azimuth(30);
       c->Elevation(20);
       const double first = o.Frame(c, 512, 512);
-      std::vector<double> a, changed;
-      for (int k = 0; k < 3; ++k)
-        a.push_back(o.Frame(c, 512, 512));
+      double rebuild[2] = { 0, 0 }, steady = 0;
+      for (int threads : { 0, 1 }) // all the machine's threads (2 here), one
+      {
+        o.Mapper->SetNumberOfThreads(threads);
+        std::vector<double> a, modified;
+        for (int k = 0; k < 3; ++k)
+        {
+          src->GetOutput()->Modified();
+          modified.push_back(o.Frame(c, 512, 512));
+          a.push_back(o.Frame(c, 512, 512));
+        }
+        rebuild[threads] = Median(modified) - Median(a);
+        if (threads == 0)
+          steady = Median(a);
+      }
+      o.Mapper->SetNumberOfThreads(0);
+      std::vector<double> changed;
       for (int k = 0; k < 3; ++k)
       {
         o.Table->SetRange(1, 100, k % 2 ? 255 : 254);
         changed.push_back(o.Frame(c, 512, 512));
       }
-      std::printf("| %d^3 | %.1f | %.1f | %.1f |\n", n, Median(a), first, Median(changed));
+      std::printf("| %d^3 | %.1f | %.1f | %.1f | %.1f | %.1f |\n", n, steady, first, rebuild[0], rebuild[1],
+        Median(changed));
     }
   }
   return 0;

@@ -2208,6 +2208,137 @@ TEST(Randomized, FastCellBitsEqualTheReference)
   EXPECT_GT(kept, 20000u);
 }
 
+/// Prepare's divisions: tasks run on threads of their own, in reverse order, cut into
+/// `workers` pieces.
+Parallelism ReversedThreads(int workers)
+{
+  Parallelism p;
+  p.Workers = workers;
+  p.Run = [](int count, const std::function<void(int)>& task) {
+    std::vector<std::thread> threads;
+    for (int i = count - 1; i >= 0; --i)
+      threads.emplace_back([&task, i] { task(i); });
+    for (std::thread& t : threads)
+      t.join();
+  };
+  return p;
+}
+
+/// What Prepare builds, compared between two casters: the macro-cells (leaps, uniform labels,
+/// active boxes and their order, the classifiable bits both computed), every pixel's footprint
+/// bound, the objects' own gray ranges; and the images they render.
+void ExpectSamePreparation(const RayCaster& a, const RayCaster& b, const Image& ia, const Image& ib)
+{
+  ExpectBitIdentical(ia, ib, "the same image");
+  const int* cd = a.Cells.CellDims();
+  ASSERT_TRUE(std::equal(cd, cd + 3, b.Cells.CellDims()));
+  int leaps = 0, uniform = 0, bits = 0;
+  for (std::size_t c = 0; c < a.Cells.NumberOfCells(); ++c)
+  {
+    leaps += a.Cells.Leap(c) != b.Cells.Leap(c);
+    uniform += a.Cells.UniformLabel(c) != b.Cells.UniformLabel(c);
+    std::uint64_t x = 0, y = 0;
+    if (a.Cells.KnownCellBits(c, x) && b.Cells.KnownCellBits(c, y))
+      bits += x != y;
+  }
+  EXPECT_EQ(leaps, 0);
+  EXPECT_EQ(uniform, 0);
+  EXPECT_EQ(bits, 0);
+  const std::vector<MacroCells::Box>& ba = a.Cells.ActiveBoxes();
+  const std::vector<MacroCells::Box>& bb = b.Cells.ActiveBoxes();
+  EXPECT_TRUE(ba.size() == bb.size() && std::memcmp(ba.data(), bb.data(), ba.size() * sizeof(MacroCells::Box)) == 0)
+    << "active boxes differ";
+  int footprint = 0;
+  const Frame& f = a.GetFrame();
+  for (int j = 0; j < f.Height; ++j)
+    for (int i = 0; i < f.Width; ++i)
+    {
+      const double x = a.FootprintDepth(i, j), y = b.FootprintDepth(i, j);
+      footprint += std::memcmp(&x, &y, sizeof x) != 0;
+    }
+  EXPECT_EQ(footprint, 0);
+  // The objects' gray ranges where their labels are (NaN for none), bit for bit.
+  EXPECT_TRUE(a.OwnRanges.size() == b.OwnRanges.size() &&
+    std::memcmp(a.OwnRanges.data(), b.OwnRanges.data(), a.OwnRanges.size() * sizeof(a.OwnRanges[0])) == 0)
+    << "the objects' own gray ranges differ";
+}
+
+TEST(Randomized, PreparationIsTheSameForAnyDivision)
+{
+  // Prepare divides the macro-cells' scan of the data, their activation, the objects' gray
+  // ranges and the image footprint among the caller's threads. Random blob scenes (objects on
+  // label 0 and manual ones, two classification volumes in some), and one of 150^3 voxels
+  // whose 6859 active boxes are projected in pieces: the casters prepared serially and in 2,
+  // 3 and 7 pieces (tasks on threads, in reverse order) build the same and render the same
+  // image, also after a change of the table.
+  const int iterations = StressIterations(12);
+  std::mt19937_64 rng(1618);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return int(u(rng) * n) % n; };
+  auto uni = [&] { return u(rng); };
+  std::size_t boxes = 0;
+  for (int iter = 0; iter <= iterations; ++iter)
+  {
+    const bool large = iter == iterations; // (last: every cell active)
+    int n[3] = { 20 + pick(40), 20 + pick(40), 20 + pick(40) };
+    if (large)
+      n[0] = n[1] = n[2] = 150;
+    Data d(n[0], n[1], n[2], large ? ScalarType::UInt8 : ScalarType::Float32);
+    const RandomBlobs blobs(n, uni, pick);
+    d.FillIndex([&](int i, int j, int k) { return large ? 40.0 + 200.0 * u(rng) : blobs.Gray(i, j, k); },
+      [&](int i, int j, int k) -> std::int64_t { return large ? (i / 7 + j / 5 + k / 3) % 6 : blobs.Label(i, j, k); });
+    Frame f = d.MakeFrame();
+    std::vector<float> second;
+    if (!large && pick(2))
+    {
+      second.resize(d.Count());
+      for (std::size_t v = 0; v < d.Count(); ++v)
+        second[v] = 1000.f - reinterpret_cast<const float*>(d.Gray.data())[v];
+      f.NumberOfVolumes = 2;
+      f.Gray[1] = f.Gray[0];
+      f.Gray[1].Data = second.data();
+      f.Gray[1].Range[0] = *std::min_element(second.begin(), second.end());
+      f.Gray[1].Range[1] = *std::max_element(second.begin(), second.end());
+    }
+    double lower = 50 + 300 * u(rng);
+    for (int label = 0; label <= 5; ++label)
+    {
+      ObjectDesc o = RandomObject(label, lower, uni, pick);
+      o.Volume = f.NumberOfVolumes > 1 ? pick(2) : 0;
+      if (large)
+        o = Threshold(label, 100 + 20 * label, 255);
+      f.Objects.push_back(o);
+    }
+    const dvec3 centre(0.5 * (n[0] - 1), 0.5 * (n[1] - 1), 0.5 * (n[2] - 1));
+    const dvec3 dir = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    const double radius = 0.5 * glm::length(dvec3(n[0], n[1], n[2]));
+    if (pick(2))
+      Parallel(f, centre - 2.0 * radius * dir, centre, 0.7 * radius, 0.7 * radius, 64, 64);
+    else
+      Perspective(f, centre - 2.0 * radius * dir, centre, 40, 0.5, 6 * radius, 64, 64);
+    SCOPED_TRACE("scene " + std::to_string(iter));
+    RayCaster serial;
+    Image reference = PrepareAndCast(serial, f);
+    boxes = std::max(boxes, serial.Cells.ActiveBoxes().size());
+    for (int workers : { 2, 3, 7 })
+    {
+      SCOPED_TRACE("pieces " + std::to_string(workers));
+      RayCaster divided;
+      divided.SetParallelism(ReversedThreads(workers));
+      ExpectSamePreparation(serial, divided, reference, PrepareAndCast(divided, f));
+      // A change of the table: an object hidden (re-activation), a range moved (the bits).
+      Frame g = f;
+      g.Objects[std::size_t(pick(int(g.Objects.size())))].Visible ^= true;
+      g.Objects[0].Lower += 7;
+      RayCaster again;
+      const Image changed = PrepareAndCast(again, g);
+      ExpectSamePreparation(again, divided, changed, PrepareAndCast(divided, g));
+    }
+  }
+  std::printf("the largest scene: %zu active boxes\n", boxes);
+  EXPECT_GT(boxes, 3u * 2048u); // the footprint of 3 and 7 pieces is cut in 3
+}
+
 TEST(Randomized, SkippingNeverChangesAnImageOfASmallOrThinGrid)
 {
   // Grids of 1 to 20 samples per axis, often with an axis of one sample (a 2D image: its
