@@ -838,6 +838,25 @@ TEST(Prepare, RejectsBadFramesWithAMessage)
 namespace
 {
 
+/// Views of byte labels (0 .. labelMax) and byte gray values on a contiguous x-fastest grid.
+void ByteViews(const std::vector<std::uint8_t>& labels, const std::vector<std::uint8_t>& gray, const int dims[3],
+  std::int64_t labelMax, LabelView& lv, VolumeView& gv)
+{
+  lv.Data = labels.data();
+  lv.Type = LabelType::UInt8;
+  lv.Range[0] = 0;
+  lv.Range[1] = labelMax;
+  gv.Data = gray.data();
+  gv.Type = ScalarType::UInt8;
+  for (int a = 0; a < 3; ++a)
+  {
+    lv.Dims[a] = gv.Dims[a] = dims[a];
+  }
+  lv.Inc[0] = gv.Inc[0] = 1;
+  lv.Inc[1] = gv.Inc[1] = dims[0];
+  lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
+}
+
 TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
 {
   // Cells of 4^3 interpolation cells over a grid that is no multiple of 4: each cell's
@@ -863,20 +882,8 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
         for (int x = 30; x < 50; ++x)
           labels[(std::size_t(z) * dims[1] + y) * dims[0] + x] = 2;
     LabelView lv;
-    lv.Data = labels.data();
-    lv.Type = LabelType::UInt8;
-    lv.Range[0] = 0;
-    lv.Range[1] = 4;
     VolumeView gv;
-    gv.Data = gray.data();
-    gv.Type = ScalarType::UInt8;
-    for (int a = 0; a < 3; ++a)
-    {
-      lv.Dims[a] = gv.Dims[a] = dims[a];
-    }
-    lv.Inc[0] = gv.Inc[0] = 1;
-    lv.Inc[1] = gv.Inc[1] = dims[0];
-    lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
+    ByteViews(labels, gray, dims, 4, lv, gv);
     std::vector<ObjectDesc> objects(5); // [0]: the placeholder of "no object"
     for (int o = 1; o <= 4; ++o)
     {
@@ -984,20 +991,8 @@ TEST(MacroCells, LeapsAreTheCappedChessboardDistanceOnSparseGrids)
         labels[0] = 1; // the other end of the grid lies 274 cells away
       }
       LabelView lv;
-      lv.Data = labels.data();
-      lv.Type = LabelType::UInt8;
-      lv.Range[0] = 0;
-      lv.Range[1] = 1;
       VolumeView gv;
-      gv.Data = gray.data();
-      gv.Type = ScalarType::UInt8;
-      for (int a = 0; a < 3; ++a)
-      {
-        lv.Dims[a] = gv.Dims[a] = dims[a];
-      }
-      lv.Inc[0] = gv.Inc[0] = 1;
-      lv.Inc[1] = gv.Inc[1] = dims[0];
-      lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
+      ByteViews(labels, gray, dims, 1, lv, gv);
       std::vector<ObjectDesc> objects(2);
       objects[1].Label = 1;
       objects[1].Manual = true;
