@@ -43,9 +43,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <type_traits>
 #include <new>
 #include <vector>
@@ -366,8 +368,9 @@ struct vtkAttributedVolumeMapper::Internals
   // The render windows' frames (StartEvent to EndEvent: every renderer and prop, drawing our
   // image, the swap), for the interactive image sample distance: what a window frame that drew
   // the volume spent beyond the mapper's own work (its renders up to their image's drawing)
-  // does not shrink with the rays. One record per window the mapper renders in; a window frame
-  // that did not render the mapper ends its record (no observers left on windows it left).
+  // does not shrink with the rays. One record per window the mapper renders in; a record ends
+  // after WindowFramesToForget frames of its window in a row that did not render the mapper
+  // (no observers left on windows it left; a volume hidden for a frame or two keeps its measure).
   struct WindowTiming
   {
     vtkWeakPointer<vtkRenderWindow> Window;
@@ -375,11 +378,13 @@ struct vtkAttributedVolumeMapper::Internals
     std::chrono::steady_clock::time_point Start;
     bool InFrame = false;  // between the window's StartEvent and EndEvent
     bool Rendered = false; // this frame called the mapper's Render (complete or not)
+    int FramesWithout = 0; // the window's frames in a row that did not
     double OwnSeconds = 0; // this frame: the mapper's renders, up to drawing their images
     double Pixels = 0;     // this frame: their viewports' pixels
     double Overhead = 0;   // the last frame that drew: its seconds beyond the mapper's own
     double LastPixels = 0; // the last frame that drew: its renders' viewport pixels
   };
+  static constexpr int WindowFramesToForget = 8;
   std::vector<std::unique_ptr<WindowTiming>> Windows;
   vtkWeakPointer<vtkRenderWindow> LastWindow; // of the last Render
 
@@ -412,7 +417,8 @@ struct vtkAttributedVolumeMapper::Internals
     ended->SetClientData(&t);
     ended->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
       auto* in = static_cast<WindowTiming*>(self);
-      if (in->InFrame && !in->Rendered)
+      in->FramesWithout = in->InFrame && !in->Rendered ? in->FramesWithout + 1 : 0;
+      if (in->FramesWithout >= WindowFramesToForget)
       {
         // The mapper is no longer drawn here: the record goes at the next TimeWindow (VTK keeps
         // a command alive while it executes, and restarts its walk of a modified list).
@@ -1403,19 +1409,41 @@ std::string OrOutOfMemory(F&& f, C cleanUp = [] {})
   }
 }
 
-/// The caster's Prepare, its rebuilds divided among the frame's threads (vtkSMPTools, as many
-/// as its rays get); out of memory, its caches are rebuilt on the next frame.
+/// The caster's Prepare, its rebuilds divided among the frame's threads (vtkSMPTools, at most
+/// as many as its rays get); out of memory, its caches are rebuilt on the next frame.
 std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame, int numberOfThreads)
 {
   avol::Parallelism parallel;
   parallel.Workers = numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads();
-  parallel.Run = [](int count, const std::function<void(int)>& task) {
-    vtkSMPTools::For(0, count, 1, [&task](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType i = begin; i < end; ++i)
+  parallel.Run = [workers = parallel.Workers](int count, const std::function<void(int)>& task) {
+    // As many work items as threads, each taking tasks from a counter (as Cast does): at most
+    // `workers` run at once. An exception (out of memory) ends the tasks not yet taken and
+    // is rethrown here: not every SMP backend carries one out of its threads.
+    std::atomic<int> next(0);
+    std::exception_ptr failure;
+    std::mutex failed;
+    vtkSMPTools::For(0, std::max(1, std::min(count, workers)), 1, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType w = begin; w < end; ++w)
       {
-        task(int(i));
+        for (int t; (t = next++) < count;)
+        {
+          try
+          {
+            task(t);
+          }
+          catch (...)
+          {
+            const std::lock_guard<std::mutex> lock(failed);
+            failure = failure ? failure : std::current_exception();
+            next = count;
+          }
+        }
       }
     });
+    if (failure)
+    {
+      std::rethrow_exception(failure);
+    }
   };
   caster.SetParallelism(parallel);
   return OrOutOfMemory([&] { return caster.Prepare(frame); }, [&] { caster.InvalidateData(); });

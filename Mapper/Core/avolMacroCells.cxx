@@ -78,11 +78,12 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
   std::vector<Summary>& cells)
 {
   const std::size_t cx = std::size_t(cdims[0]), cy = std::size_t(cdims[1]);
-  cells.assign(cx * cy * std::size_t(cz1 - cz0), Summary());
+  cells.clear();
   if (cz1 <= cz0)
   {
     return;
   }
+  cells.assign(cx * cy * std::size_t(cz1 - cz0), Summary());
   std::vector<Summary> rows(std::size_t(dims[1]) * cx), slice(cy * cx);
   int zLo, zHi, unused;
   VoxelSpan(cz0, dims[2], zLo, unused);

@@ -72,6 +72,14 @@ public:
   /// range's minimum (the label lookup's index), or Mixed.
   static constexpr std::uint32_t Mixed = 0xffffffffu;
   std::uint32_t UniformLabel(std::size_t index) const { return this->Uniform[index]; }
+  /// What a cell records of the data (for tests and diagnostics): its labels' signature, and
+  /// the range of classification volume v over its voxels.
+  std::uint64_t LabelSignature(std::size_t index) const { return this->Signature[index]; }
+  void GrayRange(std::size_t index, int v, float& lo, float& hi) const
+  {
+    lo = this->Min[std::size_t(v) * this->Signature.size() + index];
+    hi = this->Max[std::size_t(v) * this->Signature.size() + index];
+  }
   /// Index of a cell in the per-cell arrays.
   std::size_t Index(const int cell[3]) const
   {

@@ -45,6 +45,7 @@
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkSMPTools.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -519,13 +520,16 @@ int main(int argc, char* argv[])
   // 3. Volume size: the sphere phantom.
   if (!smoke)
   {
+    const int all = vtkSMPTools::GetEstimatedNumberOfThreads();
     std::printf("\n## Volume size (sphere phantom, R = 0.35 of the grid, 512^2)\n\nsteady: a frame with everything "
-                "built; first: the first frame (the macro-cells built from the data); a data change: what a frame "
-                "after the image is Modified() takes beyond a steady frame at the same number of threads (VTK's "
-                "scalar ranges, the macro-cells' scan, the objects' gray ranges, all divided among the threads); a "
-                "table change: the frame after the sphere's range changes (re-activation, the classifiable bits "
-                "recomputed where the rays sample). Medians of 3.\n\n| grid | steady ms | first ms | a data change, "
-                "2 threads: + ms | 1 thread: + ms | a table change: frame ms |\n|---|---|---|---|---|---|\n");
+                "built (median of 3); first: the mapper's first frame, once (the macro-cells built from the data, "
+                "and one-off set-up); a data change: what a frame after the image is Modified() takes beyond a "
+                "steady frame at the same number of threads (the arrays' value ranges, the macro-cells' scan, the "
+                "objects' gray ranges; medians of 3); a table change: the frame after the sphere's range changes "
+                "(re-activation, the classifiable bits recomputed where the rays sample; median of 3)\n\n| grid | "
+                "steady ms | first ms | a data change, %d threads: + ms | 1 thread: + ms | a table change: frame ms "
+                "|\n|---|---|---|---|---|---|\n",
+      all);
     for (int n : { 128, 256, 512 })
     {
       vtkNew<vtkAnalyticPhantomSource> src;
@@ -542,7 +546,7 @@ int main(int argc, char* argv[])
       c->Elevation(20);
       const double first = o.Frame(c, 512, 512);
       double rebuild[2] = { 0, 0 }, steady = 0;
-      for (int threads : { 0, 1 }) // all the machine's threads (2 here), one
+      for (int threads : { 0, 1 }) // all the machine's threads, one
       {
         o.Mapper->SetNumberOfThreads(threads);
         std::vector<double> a, modified;

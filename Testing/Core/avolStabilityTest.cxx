@@ -2224,23 +2224,33 @@ Parallelism ReversedThreads(int workers)
   return p;
 }
 
-/// What Prepare builds, compared between two casters: the macro-cells (leaps, uniform labels,
-/// active boxes and their order, the classifiable bits both computed), every pixel's footprint
-/// bound, the objects' own gray ranges; and the images they render.
+/// What Prepare builds, compared between two casters: the macro-cells (their labels' signatures
+/// and gray ranges, leaps, uniform labels, active boxes and their order, the classifiable bits
+/// both computed), every pixel's footprint bound, the objects' own gray ranges; and the images
+/// they render.
 void ExpectSamePreparation(const RayCaster& a, const RayCaster& b, const Image& ia, const Image& ib)
 {
   ExpectBitIdentical(ia, ib, "the same image");
   const int* cd = a.Cells.CellDims();
   ASSERT_TRUE(std::equal(cd, cd + 3, b.Cells.CellDims()));
-  int leaps = 0, uniform = 0, bits = 0;
+  int leaps = 0, uniform = 0, bits = 0, summaries = 0;
   for (std::size_t c = 0; c < a.Cells.NumberOfCells(); ++c)
   {
     leaps += a.Cells.Leap(c) != b.Cells.Leap(c);
     uniform += a.Cells.UniformLabel(c) != b.Cells.UniformLabel(c);
+    summaries += a.Cells.LabelSignature(c) != b.Cells.LabelSignature(c);
+    for (int v = 0; v < a.GetFrame().NumberOfVolumes; ++v)
+    {
+      float lo[2], hi[2];
+      a.Cells.GrayRange(c, v, lo[0], hi[0]);
+      b.Cells.GrayRange(c, v, lo[1], hi[1]);
+      summaries += std::memcmp(&lo[0], &lo[1], sizeof(float)) != 0 || std::memcmp(&hi[0], &hi[1], sizeof(float)) != 0;
+    }
     std::uint64_t x = 0, y = 0;
     if (a.Cells.KnownCellBits(c, x) && b.Cells.KnownCellBits(c, y))
       bits += x != y;
   }
+  EXPECT_EQ(summaries, 0);
   EXPECT_EQ(leaps, 0);
   EXPECT_EQ(uniform, 0);
   EXPECT_EQ(bits, 0);
@@ -2267,7 +2277,8 @@ TEST(Randomized, PreparationIsTheSameForAnyDivision)
 {
   // Prepare divides the macro-cells' scan of the data, their activation, the objects' gray
   // ranges and the image footprint among the caller's threads. Random blob scenes (objects on
-  // label 0 and manual ones, two classification volumes in some), and one of 150^3 voxels
+  // label 0 and manual ones, two classification volumes in some, thin along z in some: fewer
+  // slabs of cells than pieces), and one of 150^3 voxels
   // whose 6859 active boxes are projected in pieces: the casters prepared serially and in 2,
   // 3 and 7 pieces (tasks on threads, in reverse order) build the same and render the same
   // image, also after a change of the table.
@@ -2281,6 +2292,8 @@ TEST(Randomized, PreparationIsTheSameForAnyDivision)
   {
     const bool large = iter == iterations; // (last: every cell active)
     int n[3] = { 20 + pick(40), 20 + pick(40), 20 + pick(40) };
+    if (pick(3) == 0)
+      n[2] = 1 + pick(12); // fewer slabs of cells than pieces
     if (large)
       n[0] = n[1] = n[2] = 150;
     Data d(n[0], n[1], n[2], large ? ScalarType::UInt8 : ScalarType::Float32);

@@ -222,20 +222,29 @@ int TestAttributedVolumeMapperPick(int, char*[])
       Check(turn == 0 || mapper->GetLastWindowOverhead() < 0.2, "the other window's own work");
     }
     ren->RemoveObserver(tag);
-    // A frame of the window without the mapper ends the mapper's observation of it; drawn
-    // there again, the mapper observes it again.
+    // Eight frames of the window in a row without the mapper end the mapper's observation of
+    // it (a volume hidden for fewer keeps the window's measure); drawn there again, the mapper
+    // observes it again. (The window has no other observers.)
     auto observed = [&win2] {
       return win2->HasObserver(vtkCommand::StartEvent) && win2->HasObserver(vtkCommand::EndEvent);
     };
     Check(observed(), "the mapper observes the window it is drawn in");
     ren2->RemoveVolume(vol2);
-    win2->Render();
-    Check(!win2->HasObserver(vtkCommand::StartEvent) && !win2->HasObserver(vtkCommand::EndEvent),
-      "a frame of the window without the mapper leaves no observer on it");
+    for (int frame = 1; frame <= 8; ++frame)
+    {
+      win2->Render();
+      Check(observed() == (frame < 8), "observed for 7 frames without the mapper, not after the 8th");
+    }
     ren2->AddVolume(vol2);
     win2->Render();
     win2->Render();
     Check(observed() && mapper->GetLastWindowOverhead() > 0, "drawn there again: observed and measured again");
+    // Hidden for a frame, the volume keeps the window's measure.
+    ren2->RemoveVolume(vol2);
+    win2->Render();
+    ren2->AddVolume(vol2);
+    win2->Render();
+    Check(mapper->GetLastWindowOverhead() > 0, "a frame without the mapper keeps the window's measure");
   }
 
   // The budget leaves the window's measured work its time. Rays made slow (many samples, as
