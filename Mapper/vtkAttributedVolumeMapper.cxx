@@ -353,6 +353,38 @@ struct vtkAttributedVolumeMapper::Internals
     this->KernelName.clear();
     m->LastRenderTime = 0;
     m->LastNumberOfThreads = 0;
+    this->Started = false;
+    this->Rebuilt = false;
+  }
+  // A frame's StartEvent comes before its first ProgressEvent: of the rebuild after a change
+  // of the data, which reports the first half of the frame's progress (Rebuilt), or of the
+  // rays. EndEvent follows if StartEvent was sent.
+  bool Started = false, Rebuilt = false;
+  void Begin(vtkAttributedVolumeMapper* m)
+  {
+    if (!this->Started)
+    {
+      this->Started = true;
+      m->InvokeEvent(vtkCommand::StartEvent);
+    }
+  }
+  void End(vtkAttributedVolumeMapper* m)
+  {
+    if (this->Started)
+    {
+      this->Started = false;
+      m->InvokeEvent(vtkCommand::EndEvent);
+    }
+  }
+  /// The rebuild's progress: the first half of the frame's; false when the user asked to
+  /// abort (AbortExecute; not the window's abort check, which would drop the whole rebuild at
+  /// each interactive frame).
+  bool RebuildProgress(vtkAttributedVolumeMapper* m, double fraction)
+  {
+    this->Begin(m);
+    this->Rebuilt = true;
+    m->UpdateProgress(0.5 * fraction);
+    return !m->GetAbortExecute();
   }
   std::vector<unsigned char> Color;
   std::vector<float> Depth, DepthLimit, WindowDepth;
@@ -1410,10 +1442,15 @@ std::string OrOutOfMemory(F&& f, C cleanUp = [] {})
 }
 
 /// The caster's Prepare, its rebuilds divided among the frame's threads (vtkSMPTools, at most
-/// as many as its rays get); out of memory, its caches are rebuilt on the next frame.
-std::string PrepareOrOutOfMemory(avol::RayCaster& caster, const avol::Frame& frame, int numberOfThreads)
+/// as many as its rays get) and reporting to `progress`; out of memory, its caches are rebuilt
+/// on the next frame. A frame starts afresh, as VTK's pipeline resets the abort flag before an
+/// algorithm executes.
+std::string PrepareOrOutOfMemory(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, const avol::Frame& frame,
+  int numberOfThreads, std::function<bool(double)> progress)
 {
+  m->SetAbortExecute(0);
   avol::Parallelism parallel;
+  parallel.Progress = std::move(progress);
   parallel.Workers = numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads();
   parallel.Run = [workers = parallel.Workers](int count, const std::function<void(int)>& task) {
     // As many work items as threads, each taking tasks from a counter (as Cast does): at most
@@ -1465,7 +1502,8 @@ bool IsInputOf(vtkAttributedVolumeMapper* m, vtkDataObject* data)
   return false;
 }
 
-/// Runs the prepared caster over the image in tiles, threaded, with progress and abort.
+/// Runs the prepared caster over the image in tiles, threaded, with progress (from `base`,
+/// after a rebuild's, to 1) and abort.
 ///
 /// Each batch of tile rows runs as `workers` vtkSMPTools work items that take tiles from a
 /// shared counter, so at most `workers` threads render (VTK 9.1's TBB backend does not keep a
@@ -1473,7 +1511,7 @@ bool IsInputOf(vtkAttributedVolumeMapper* m, vtkDataObject* data)
 /// thread that drew cheap tiles (background) takes more. Tiles write disjoint pixels, so the
 /// image does not depend on which thread renders which tile.
 bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThreads,
-  const avol::Buffers& out, avol::Statistics& stats, int& threadsUsed, vtkRenderWindow* window)
+  const avol::Buffers& out, avol::Statistics& stats, int& threadsUsed, vtkRenderWindow* window, double base)
 {
   const avol::Frame& f = caster.GetFrame();
   constexpr int TileSize = 32; // 32 x 32 pixels: 4 % faster than 16 on the head (A/B), 64 slower
@@ -1488,8 +1526,6 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
   // tiles are done, reports, and goes on: every frame can be aborted within about that time.
   const int batches = std::max(1, std::min({ ty, 10, tiles / 64 }));
   vtkSMPThreadLocal<avol::Statistics> local;
-  // A frame starts afresh, as VTK's pipeline resets the flag before an algorithm executes.
-  m->SetAbortExecute(0);
   bool aborted = false;
   using Clock = std::chrono::steady_clock;
   for (int b = 0; b < batches && !aborted; ++b)
@@ -1516,7 +1552,7 @@ bool Cast(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, int numberOfThr
           }
         }
       });
-      m->UpdateProgress(double(std::min(next.load(), last)) / tiles);
+      m->UpdateProgress(base + (1.0 - base) * double(std::min(next.load(), last)) / tiles);
       // An abort asked for at the last report (1.0: every ray is cast) comes too late: the
       // frame is complete and is kept.
       const bool done = b + 1 == batches && next.load() >= last;
@@ -1620,11 +1656,20 @@ int vtkAttributedVolumeMapper::RenderToImage(
   }
   if (prep.empty())
   {
-    prep = PrepareOrOutOfMemory(this->Impl->Caster, frame, this->NumberOfThreads);
+    prep = PrepareOrOutOfMemory(this, this->Impl->Caster, frame, this->NumberOfThreads,
+      [this](double f) { return this->Impl->RebuildProgress(this, f); });
   }
   if (!prep.empty())
   {
-    vtkErrorMacro("Cannot render: " << prep << ".");
+    this->Impl->End(this);
+    if (prep != avol::RayCaster::Aborted) // (asked for: not an error)
+    {
+      vtkErrorMacro("Cannot render: " << prep << ".");
+    }
+    else
+    {
+      output->Initialize();
+    }
     return 0;
   }
   this->LastSampleDistance = frame.Settings.SampleDistance;
@@ -1639,10 +1684,11 @@ int vtkAttributedVolumeMapper::RenderToImage(
   out.Depth = depth->GetPointer(0);
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
-  this->InvokeEvent(vtkCommand::StartEvent);
-  const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats, this->LastNumberOfThreads, nullptr);
+  this->Impl->Begin(this);
+  const bool complete = Cast(this, this->Impl->Caster, this->NumberOfThreads, out, this->Impl->Stats,
+    this->LastNumberOfThreads, nullptr, this->Impl->Rebuilt ? 0.5 : 0.0);
   this->Impl->KernelName = this->Impl->Caster.GetKernelName();
-  this->InvokeEvent(vtkCommand::EndEvent);
+  this->Impl->End(this);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();
   if (!complete)
@@ -1748,12 +1794,17 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       frame.DepthLimit = impl.DepthLimit.data();
       this->LastDepthRead = true;
     }
-    err = PrepareOrOutOfMemory(impl.Caster, frame, this->NumberOfThreads);
+    err = PrepareOrOutOfMemory(
+      this, impl.Caster, frame, this->NumberOfThreads, [this](double f) { return this->Impl->RebuildProgress(this, f); });
   }
   if (!err.empty())
   {
     impl.DrawnFor = nullptr; // nothing of this volume is on screen to pick
-    vtkErrorMacro("Cannot render: " << err << ".");
+    impl.End(this);
+    if (err != avol::RayCaster::Aborted) // (asked for: not an error)
+    {
+      vtkErrorMacro("Cannot render: " << err << ".");
+    }
     return;
   }
   this->LastSampleDistance = frame.Settings.SampleDistance;
@@ -1771,6 +1822,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   });
   if (!err.empty())
   {
+    impl.End(this);
     vtkErrorMacro("Cannot render: " << err << " for a " << width << " x " << height << " image.");
     return;
   }
@@ -1782,10 +1834,11 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   out.Label = impl.Label.data();
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
-  this->InvokeEvent(vtkCommand::StartEvent);
-  const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, this->LastNumberOfThreads, ren->GetRenderWindow());
+  impl.Begin(this);
+  const bool complete = Cast(this, impl.Caster, this->NumberOfThreads, out, impl.Stats, this->LastNumberOfThreads,
+    ren->GetRenderWindow(), impl.Rebuilt ? 0.5 : 0.0);
   impl.KernelName = impl.Caster.GetKernelName();
-  this->InvokeEvent(vtkCommand::EndEvent);
+  impl.End(this);
   timer->StopTimer();
   this->LastRenderTime = timer->GetElapsedTime();
   if (complete)

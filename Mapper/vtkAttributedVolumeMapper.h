@@ -52,7 +52,10 @@
  *
  * Rendering is multi-threaded with vtkSMPTools over image tiles; the image does not depend on
  * the number of threads. Progress events are sent during a frame and
- * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it.
+ * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it. A frame after a change of the data
+ * first rebuilds the acceleration structures, which report the first half of its progress and
+ * stop at SetAbortExecute (not at the window's abort, which would drop the rebuild at every
+ * interactive frame); the next frame then rebuilds.
  *
  * @sa vtkAttributedObjectTable vtkAnalyticPhantomSource
  */

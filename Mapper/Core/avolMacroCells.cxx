@@ -172,7 +172,7 @@ void ScanRange(const VolumeView& v, const int cdims[3], int cz0, int cz1, float*
 }
 } // namespace
 
-void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par)
+bool MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par)
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -190,9 +190,10 @@ void MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numb
   this->Words.reset(new std::atomic<std::uint64_t>[n]);
   this->Ready.reset(new std::atomic<std::uint8_t>[n]);
   this->ResetCellBits(par);
-  // One task per array and slab of cells.
-  const int pieces = par.Pieces(this->Dims[2]);
-  par.For(pieces * (1 + numberOfVolumes), [&](int task) {
+  // One task per array and slab of at least 16 cells (at least as many slabs as threads; the
+  // 3 voxel slices between two slabs are read twice: 5 %), for the progress reports.
+  const int pieces = par.FinePieces(this->Dims[2], 16);
+  return par.ForReporting(pieces * (1 + numberOfVolumes), [&](int task) {
     const int array = task / pieces, k = task % pieces;
     const int cz0 = int(Parallelism::Begin(k, pieces, this->Dims[2]));
     const int cz1 = int(Parallelism::Begin(k + 1, pieces, this->Dims[2]));

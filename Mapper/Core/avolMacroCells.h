@@ -59,8 +59,9 @@ class MacroCells
 public:
   static constexpr int Size = 4;
 
-  /// Scans the data (labels and each classification volume); `par` divides the scan.
-  void Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par = Parallelism());
+  /// Scans the data (labels and each classification volume); `par` divides the scan and hears
+  /// its progress. False: stopped by par.Progress (the cells are incomplete: build them again).
+  bool Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par = Parallelism());
   /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder).
   void Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par = Parallelism());
 

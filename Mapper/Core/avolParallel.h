@@ -13,7 +13,9 @@
 #define avolParallel_h
 
 #include <algorithm>
+#include <atomic>
 #include <functional>
+#include <thread>
 
 namespace avol
 {
@@ -25,6 +27,10 @@ struct Parallelism
   std::function<void(int count, const std::function<void(int)>& task)> Run;
   /// How many pieces to cut a divisible job into (at least 1).
   int Workers = 1;
+  /// The long preparations (a change of the data) report to it, on the thread that started
+  /// them, the fraction done (0..1] after each of their pieces; false stops them (Prepare
+  /// returns RayCaster::Aborted). Empty: no reports.
+  std::function<bool(double fraction)> Progress;
 
   /// The pieces of a job over `size` items: at most Workers, at least one item each.
   int Pieces(long long size) const
@@ -44,6 +50,49 @@ struct Parallelism
     {
       task(i);
     }
+  }
+  /// Pieces of at least `grain` items, and at least Workers pieces (of one item or more): finer
+  /// than Pieces, for jobs long enough to report their progress.
+  int FinePieces(long long size, long long grain) const
+  {
+    return int(std::max(1LL, std::min(size, std::max<long long>(std::max(this->Workers, 1), size / grain))));
+  }
+  /// The same threads, reporting the fraction f of a job as lo + (hi - lo) f: a part of a
+  /// longer one.
+  Parallelism Part(double lo, double hi) const
+  {
+    Parallelism part = *this;
+    if (this->Progress)
+    {
+      part.Progress = [whole = this->Progress, lo, hi](double f) { return whole(lo + (hi - lo) * f); };
+    }
+    return part;
+  }
+  /// For, reporting to Progress as the tasks end, from the calling thread only; once it returns
+  /// false, the tasks not yet started are skipped. Returns false then.
+  bool ForReporting(int count, const std::function<void(int)>& task) const
+  {
+    if (!this->Progress)
+    {
+      this->For(count, task);
+      return true;
+    }
+    const std::thread::id caller = std::this_thread::get_id();
+    std::atomic<int> done(0);
+    std::atomic<bool> stopped(false);
+    this->For(count, [&](int i) {
+      if (stopped.load())
+      {
+        return;
+      }
+      task(i);
+      const int finished = ++done;
+      if (std::this_thread::get_id() == caller && !this->Progress(double(finished) / count))
+      {
+        stopped = true;
+      }
+    });
+    return !stopped.load();
   }
   /// body(begin, end) over the Pieces of [0, size).
   void ForRanges(long long size, const std::function<void(long long begin, long long end)>& body) const

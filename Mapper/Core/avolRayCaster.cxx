@@ -78,7 +78,7 @@ double UsableWidth(double width)
 /// e.g. a no-data marker, lies in at most 8 blocks). range[o] = { lo, hi }, left as it is for an
 /// object without finite values. Neither another object's values nor its label change it.
 template <class G, class L>
-void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vector<std::uint16_t>& lut,
+bool ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vector<std::uint16_t>& lut,
   const std::vector<int>& volume, int v, std::vector<std::array<double, 2>>& range, const Parallelism& par)
 {
   constexpr int B = 4;
@@ -87,11 +87,11 @@ void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vect
   const std::size_t objects = volume.size();
   const int* d = lv.Dims;
   // The blocks' extremes per object, gathered by slabs of blocks apart (the k-th lowest and
-  // highest below do not depend on their order).
+  // highest below do not depend on their order), of at least 16 blocks for the progress reports.
   const int slabs = (d[2] + B - 1) / B;
-  const int pieces = par.Pieces(slabs);
+  const int pieces = par.FinePieces(slabs, 16);
   std::vector<std::vector<std::vector<float>>> lows(pieces), highs(pieces);
-  par.For(pieces, [&](int piece) {
+  const bool complete = par.ForReporting(pieces, [&](int piece) {
     std::vector<std::vector<float>>& lo = lows[piece];
     std::vector<std::vector<float>>& hi = highs[piece];
     lo.resize(objects);
@@ -143,6 +143,10 @@ void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vect
           }
         }
   });
+  if (!complete)
+  {
+    return false;
+  }
   for (std::size_t o = 1; o < objects; ++o)
   {
     std::vector<float> low = std::move(lows[0][o]), high = std::move(highs[0][o]);
@@ -161,6 +165,7 @@ void ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vect
     std::nth_element(high.begin(), high.begin() + k, high.end(), std::greater<float>());
     range[o] = { double(low[k]), double(high[k]) }; // (k <= m / 8: lo <= hi)
   }
+  return true;
 }
 
 bool SameGrid(const int a[3], const int b[3])
@@ -362,9 +367,18 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->LutRange[0] = lv.Range[0];
     this->LutRange[1] = lv.Range[1];
   }
+  // A change of the data is the long part of a preparation (0.6 s on 512^3): the scan of the
+  // macro-cells reports as the first 60 % of it, the objects' gray ranges as the rest. Stopped
+  // by the progress callback, it leaves the data to be scanned again by the next Prepare.
+  const Parallelism scan = this->Par.Part(0.0, 0.6);
+  const Parallelism ranges = this->Par.Part(dataChanged ? 0.6 : 0.0, 1.0);
   if (dataChanged)
   {
-    this->Cells.Build(lv, frame.Gray.data(), frame.NumberOfVolumes, this->Par);
+    this->DataValid = false;
+    if (!this->Cells.Build(lv, frame.Gray.data(), frame.NumberOfVolumes, scan))
+    {
+      return Aborted;
+    }
     this->DataValid = true;
     ++this->DataBuilds;
   }
@@ -407,12 +421,17 @@ std::string RayCaster::Prepare(const Frame& frame)
         {
           continue;
         }
-        DispatchScalar(frame.Gray[v].Type, [&](auto g) {
-          DispatchLabel(lv.Type, [&](auto l) {
-            ObjectGrayRanges<decltype(g), decltype(l)>(
-              frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges, this->Par);
+        const Parallelism part = ranges.Part(double(v) / frame.NumberOfVolumes, double(v + 1) / frame.NumberOfVolumes);
+        const bool complete = DispatchScalar(frame.Gray[v].Type, [&](auto g) {
+          return DispatchLabel(lv.Type, [&](auto l) {
+            return ObjectGrayRanges<decltype(g), decltype(l)>(frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges, part);
           });
         });
+        if (!complete)
+        {
+          this->DataValid = false; // the next Prepare starts over
+          return Aborted;
+        }
       }
       this->RangesFor = key;
     }

@@ -49,8 +49,10 @@ public:
   /// The data (any array of the frame) changed: macro-cell statistics are rebuilt.
   void InvalidateData() { this->DataValid = false; }
   /// Validates the frame and prepares rendering. Returns an empty string, or a message saying
-  /// what is wrong with the frame (nothing may be rendered then).
+  /// what is wrong with the frame, or Aborted when the parallelism's Progress stopped it
+  /// (nothing may be rendered then; the next Prepare finishes the work).
   std::string Prepare(const Frame& frame);
+  static constexpr const char* Aborted = "aborted";
   /// Renders pixels of the prepared frame. Thread-safe for disjoint tiles.
   void RenderTile(const Tile& tile, const Buffers& out, Statistics& stats) const;
 

@@ -39,6 +39,7 @@
 
 #include "avolVTKTestUtilities.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -1001,6 +1002,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       std::vector<double> Progress;
       int Starts = 0, Ends = 0;
       bool Abort = false;
+      double AbortFrom = 0; // the abort at the first report from here on
       vtkAttributedVolumeMapper* Mapper = nullptr;
     } log;
     log.Mapper = r.Mapper;
@@ -1015,7 +1017,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       else
       {
         l.Progress.push_back(*static_cast<double*>(data));
-        if (l.Abort)
+        if (l.Abort && l.Progress.back() >= l.AbortFrom)
           l.Mapper->SetAbortExecute(1);
       }
     });
@@ -1077,7 +1079,65 @@ int TestAttributedVolumeMapperStability(int, char*[])
       log.Progress.empty() ? -1.0 : log.Progress[0]);
     r.Mapper->AutoAdjustSampleDistancesOn();
     r.Mapper->EmptySpaceSkippingOn();
-    std::printf("%-48s %zu progress events; aborted after the first\n", "progress and abort", events);
+    // After a change of the data, the frame first rebuilds the macro-cells and the objects'
+    // gray ranges, which report the first half of its progress (below 0.5; the rays then
+    // report from 0.5 on) within the same StartEvent and EndEvent. An abort there stops the
+    // rebuild: 0, an empty output, no error; the next frame rebuilds and renders the image.
+    auto rebuildReports = [&log] {
+      return std::count_if(log.Progress.begin(), log.Progress.end(), [](double f) { return f < 0.5; });
+    };
+    const int builds = r.Mapper->GetNumberOfDataBuilds();
+    v.Image->Modified();
+    log = Log();
+    log.Mapper = r.Mapper;
+    vtkNew<vtkImageData> rebuilt;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, rebuilt) == 1, "the frame after a data change renders");
+    rising = log.Progress.size() >= 3 && log.Progress.back() == 1.0;
+    for (std::size_t i = 1; i < log.Progress.size(); ++i)
+      rising = rising && log.Progress[i] > log.Progress[i - 1] && log.Progress[i - 1] > 0;
+    const long rebuilding = long(rebuildReports());
+    EXPECT(rising && rebuilding >= 1 && long(log.Progress.size()) > rebuilding,
+      "the rebuild reports the first half of the progress (%ld of %zu events)", rebuilding, log.Progress.size());
+    EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent with the rebuild (%d, %d)", log.Starts,
+      log.Ends);
+    EXPECT(bytesOf(rebuilt) == bytesOf(full), "and the image is the same");
+    v.Image->Modified();
+    log = Log();
+    log.Mapper = r.Mapper;
+    log.Abort = true;
+    vtkNew<vtkImageData> cut;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0, "a frame aborted in its rebuild returns 0");
+    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 0.5 && cut->GetNumberOfPoints() == 0,
+      "it stops at the rebuild's first report, the output empty (%zu events)", log.Progress.size());
+    EXPECT(log.Starts == 1 && log.Ends == 1 && r.Errors->Errors == errors, "its events paired, no error");
+    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "the aborted scan is not counted as a build");
+    log = Log();
+    log.Mapper = r.Mapper;
+    vtkNew<vtkImageData> resumed;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
+        r.Mapper->GetNumberOfDataBuilds() == builds + 2,
+      "the next frame rebuilds and renders");
+    EXPECT(bytesOf(resumed) == bytesOf(full), "the image after an aborted rebuild is the same");
+    // The same, aborted after the macro-cells' scan, in the objects' gray ranges (the second
+    // part of the rebuild, (0.3, 0.5] of the frame's progress). One thread: its report there
+    // is certain (with two, only the calling thread's tasks report).
+    r.Mapper->SetNumberOfThreads(1);
+    v.Image->Modified();
+    log = Log();
+    log.Mapper = r.Mapper;
+    log.Abort = true;
+    log.AbortFrom = 0.301;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && log.Progress.back() <= 0.5,
+      "a frame aborted in the gray ranges returns 0 (at %g)", log.Progress.empty() ? -1.0 : log.Progress.back());
+    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 3, "(the scan before was complete)");
+    log = Log();
+    log.Mapper = r.Mapper;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
+        r.Mapper->GetNumberOfDataBuilds() == builds + 4 && bytesOf(resumed) == bytesOf(full),
+      "the next frame rebuilds again and renders the same image");
+    r.Mapper->SetNumberOfThreads(0);
+    std::printf("%-48s %zu progress events; aborted after the first; a rebuild reports %ld\n", "progress and abort",
+      events, rebuilding);
   }
 
   if (Failures)
