@@ -55,7 +55,9 @@
  * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it. A frame after a change of the data
  * first rebuilds the acceleration structures, which report the first half of its progress and
  * stop at SetAbortExecute (not at the window's abort, which would drop the rebuild at every
- * interactive frame); the next frame then rebuilds.
+ * interactive frame); the next frame then rebuilds. The rebuild reports from the calling thread
+ * while vtkSMPTools' workers go on (with VTK's STDThread backend, whose calling thread only
+ * waits, it reports only with one thread): ProgressEvent observers must not render.
  *
  * @sa vtkAttributedObjectTable vtkAnalyticPhantomSource
  */

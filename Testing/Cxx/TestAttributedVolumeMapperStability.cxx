@@ -27,6 +27,7 @@
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkRenderer.h"
+#include "vtkSMPTools.h"
 #include "vtkShortArray.h"
 #include "vtkSignedCharArray.h"
 #include "vtkSmartPointer.h"
@@ -1003,6 +1004,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       int Starts = 0, Ends = 0;
       bool Abort = false;
       double AbortFrom = 0; // the abort at the first report from here on
+      std::vector<int> BuildsAt; // GetNumberOfDataBuilds at each report
       vtkAttributedVolumeMapper* Mapper = nullptr;
     } log;
     log.Mapper = r.Mapper;
@@ -1017,6 +1019,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       else
       {
         l.Progress.push_back(*static_cast<double*>(data));
+        l.BuildsAt.push_back(l.Mapper->GetNumberOfDataBuilds());
         if (l.Abort && l.Progress.back() >= l.AbortFrom)
           l.Mapper->SetAbortExecute(1);
       }
@@ -1083,6 +1086,9 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // gray ranges, which report the first half of its progress (below 0.5; the rays then
     // report from 0.5 on) within the same StartEvent and EndEvent. An abort there stops the
     // rebuild: 0, an empty output, no error; the next frame rebuilds and renders the image.
+    // The rebuild's reports come from the calling thread, after its pieces: a backend whose
+    // calling thread only waits for its workers (VTK's STDThread) makes none with two threads.
+    const bool callerWorks = std::strcmp(vtkSMPTools::GetBackend(), "STDThread") != 0;
     auto rebuildReports = [&log] {
       return std::count_if(log.Progress.begin(), log.Progress.end(), [](double f) { return f < 0.5; });
     };
@@ -1096,7 +1102,9 @@ int TestAttributedVolumeMapperStability(int, char*[])
     for (std::size_t i = 1; i < log.Progress.size(); ++i)
       rising = rising && log.Progress[i] > log.Progress[i - 1] && log.Progress[i - 1] > 0;
     const long rebuilding = long(rebuildReports());
-    EXPECT(rising && rebuilding >= 1 && long(log.Progress.size()) > rebuilding,
+    // (the first report comes before the scan is counted as a build: from the scan itself)
+    EXPECT(rising && (!callerWorks || (rebuilding >= 1 && log.BuildsAt[0] == builds)) &&
+        long(log.Progress.size()) > rebuilding,
       "the rebuild reports the first half of the progress (%ld of %zu events)", rebuilding, log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent with the rebuild (%d, %d)", log.Starts,
       log.Ends);
@@ -1106,11 +1114,15 @@ int TestAttributedVolumeMapperStability(int, char*[])
     log.Mapper = r.Mapper;
     log.Abort = true;
     vtkNew<vtkImageData> cut;
+    if (!callerWorks)
+      r.Mapper->SetNumberOfThreads(1);
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0, "a frame aborted in its rebuild returns 0");
-    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 0.5 && cut->GetNumberOfPoints() == 0,
+    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 0.5 && log.BuildsAt[0] == builds + 1 &&
+        cut->GetNumberOfPoints() == 0,
       "it stops at the rebuild's first report, the output empty (%zu events)", log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1 && r.Errors->Errors == errors, "its events paired, no error");
     EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "the aborted scan is not counted as a build");
+    r.Mapper->SetNumberOfThreads(0);
     log = Log();
     log.Mapper = r.Mapper;
     vtkNew<vtkImageData> resumed;
@@ -1127,8 +1139,12 @@ int TestAttributedVolumeMapperStability(int, char*[])
     log.Mapper = r.Mapper;
     log.Abort = true;
     log.AbortFrom = 0.301;
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && log.Progress.back() <= 0.5,
-      "a frame aborted in the gray ranges returns 0 (at %g)", log.Progress.empty() ? -1.0 : log.Progress.back());
+    // One task of each array, then one of the gray ranges: 0.15, 0.3, 0.5, the abort at 0.5.
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && log.Progress.size() == 3 &&
+        std::fabs(log.Progress[0] - 0.15) < 1e-12 && std::fabs(log.Progress[1] - 0.3) < 1e-12 &&
+        std::fabs(log.Progress[2] - 0.5) < 1e-12,
+      "a frame aborted in the gray ranges returns 0 (%zu events, the last %g)", log.Progress.size(),
+      log.Progress.empty() ? -1.0 : log.Progress.back());
     EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 3, "(the scan before was complete)");
     log = Log();
     log.Mapper = r.Mapper;
