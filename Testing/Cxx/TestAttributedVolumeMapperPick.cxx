@@ -8,7 +8,9 @@
 //  - while the window asks for many frames per second the mapper lowers its image resolution
 //    (LastImageSampleDistance > 1), and renders at full resolution when it asks for one;
 //  - the window frame's time beyond the mapper's own (GetLastWindowOverhead) is measured, for
-//    each window the mapper is drawn in, and the interactive resolution leaves it its time.
+//    each window the mapper is drawn in, and the interactive resolution leaves it its time;
+//    renders in two renderers of one window share it; windows the mapper left are let go;
+//  - a window frame after a change of the data reports its rebuild and can be aborted there.
 #include "vtkAnalyticPhantomSource.h"
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
@@ -332,5 +334,74 @@ int TestAttributedVolumeMapperPick(int, char*[])
   win->SetDesiredUpdateRate(1e5);
   win->Render();
   Check(mapper->GetLastImageSampleDistance() == 1.0, "AutoAdjustImageSampleDistance off: full resolution");
+
+  // In a window too, a frame after a change of the data reports its rebuild (in (0, 0.5))
+  // before its rays; aborted there, the frame draws nothing of the volume (nothing to pick)
+  // and raises no error; the next frame rebuilds and draws it. (The source's new output also
+  // makes the pipeline execute the mapper, which VTK announces with events of its own: a
+  // StartEvent, ProgressEvent 0 and an EndEvent.)
+  {
+    win->SetDesiredUpdateRate(0.0001);
+    struct Log
+    {
+      std::vector<double> Progress;
+      int Starts = 0, Ends = 0;
+      bool Abort = false;
+      vtkAttributedVolumeMapper* Mapper = nullptr;
+    } log;
+    // The rebuild's reports; the rays' come after them, above 0.5.
+    static auto rebuilding = [](double f) { return f > 0 && f < 0.5; };
+    log.Mapper = mapper;
+    vtkNew<vtkCallbackCommand> observer;
+    observer->SetClientData(&log);
+    observer->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
+      Log& l = *static_cast<Log*>(client);
+      if (event == vtkCommand::StartEvent)
+        ++l.Starts;
+      else if (event == vtkCommand::EndEvent)
+        ++l.Ends;
+      else
+      {
+        l.Progress.push_back(*static_cast<double*>(data));
+        if (l.Abort && rebuilding(l.Progress.back()))
+          l.Mapper->SetAbortExecute(1);
+      }
+    });
+    unsigned long tags[3], e = 0;
+    for (unsigned long event : { vtkCommand::StartEvent, vtkCommand::ProgressEvent, vtkCommand::EndEvent })
+      tags[e++] = mapper->AddObserver(event, observer);
+    vtkNew<vtkCallbackCommand> errors;
+    int errorCount = 0;
+    errors->SetClientData(&errorCount);
+    errors->SetCallback([](vtkObject*, unsigned long, void* count, void*) { ++*static_cast<int*>(count); });
+    const unsigned long errorTag = mapper->AddObserver(vtkCommand::ErrorEvent, errors);
+    // Whether the frame reported its rebuild, and then its rays.
+    auto rebuilt = [&log] { return std::any_of(log.Progress.begin(), log.Progress.end(), rebuilding); };
+    auto raysAfter = [&log] {
+      const auto first = std::find_if(log.Progress.begin(), log.Progress.end(), rebuilding);
+      return std::any_of(first, log.Progress.end(), [](double f) { return f > 0.5; });
+    };
+    const int builds = mapper->GetNumberOfDataBuilds();
+    src->Modified();
+    win->Render();
+    Check(mapper->GetNumberOfDataBuilds() == builds + 1 && rebuilt() && raysAfter() &&
+        log.Progress.back() == 1.0 && log.Starts == log.Ends,
+      "a window frame after a data change reports its rebuild, then its rays");
+    src->Modified();
+    log = Log();
+    log.Mapper = mapper;
+    log.Abort = true;
+    win->Render();
+    Check(rebuilt() && !raysAfter() && log.Starts == log.Ends && mapper->Pick(ren, 100, 80) == -1 &&
+        errorCount == 0,
+      "aborted in its rebuild, a window frame draws nothing of the volume, without an error");
+    log.Abort = false;
+    win->Render();
+    Check(mapper->GetNumberOfDataBuilds() == builds + 2 && mapper->Pick(ren, 100, 80) == 1,
+      "the next window frame rebuilds and draws the volume");
+    for (unsigned long tag : tags)
+      mapper->RemoveObserver(tag);
+    mapper->RemoveObserver(errorTag);
+  }
   return Failures ? EXIT_FAILURE : EXIT_SUCCESS;
 }
