@@ -30,6 +30,8 @@
 #include "vtkPropPicker.h"
 #include "vtkVolume.h"
 
+#include "avolVTKTestUtilities.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -342,42 +344,17 @@ int TestAttributedVolumeMapperPick(int, char*[])
   // StartEvent, ProgressEvent 0 and an EndEvent.)
   {
     win->SetDesiredUpdateRate(0.0001);
-    struct Log
-    {
-      std::vector<double> Progress;
-      int Starts = 0, Ends = 0;
-      bool Abort = false;
-      vtkAttributedVolumeMapper* Mapper = nullptr;
-    } log;
+    avol::vtktest::FrameEvents log(mapper);
     // The rebuild's reports; the rays' come after them, above 0.5.
-    static auto rebuilding = [](double f) { return f > 0 && f < 0.5; };
-    log.Mapper = mapper;
-    vtkNew<vtkCallbackCommand> observer;
-    observer->SetClientData(&log);
-    observer->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
-      Log& l = *static_cast<Log*>(client);
-      if (event == vtkCommand::StartEvent)
-        ++l.Starts;
-      else if (event == vtkCommand::EndEvent)
-        ++l.Ends;
-      else
-      {
-        l.Progress.push_back(*static_cast<double*>(data));
-        if (l.Abort && rebuilding(l.Progress.back()))
-          l.Mapper->SetAbortExecute(1);
-      }
-    });
-    unsigned long tags[3], e = 0;
-    for (unsigned long event : { vtkCommand::StartEvent, vtkCommand::ProgressEvent, vtkCommand::EndEvent })
-      tags[e++] = mapper->AddObserver(event, observer);
+    auto rebuilding = [](double f) { return f > 0 && f < 0.5; };
     vtkNew<vtkCallbackCommand> errors;
     int errorCount = 0;
     errors->SetClientData(&errorCount);
     errors->SetCallback([](vtkObject*, unsigned long, void* count, void*) { ++*static_cast<int*>(count); });
     const unsigned long errorTag = mapper->AddObserver(vtkCommand::ErrorEvent, errors);
     // Whether the frame reported its rebuild, and then its rays.
-    auto rebuilt = [&log] { return std::any_of(log.Progress.begin(), log.Progress.end(), rebuilding); };
-    auto raysAfter = [&log] {
+    auto rebuilt = [&] { return std::any_of(log.Progress.begin(), log.Progress.end(), rebuilding); };
+    auto raysAfter = [&] {
       const auto first = std::find_if(log.Progress.begin(), log.Progress.end(), rebuilding);
       return std::any_of(first, log.Progress.end(), [](double f) { return f > 0.5; });
     };
@@ -388,19 +365,18 @@ int TestAttributedVolumeMapperPick(int, char*[])
         log.Progress.back() == 1.0 && log.Starts == log.Ends,
       "a window frame after a data change reports its rebuild, then its rays");
     src->Modified();
-    log = Log();
-    log.Mapper = mapper;
-    log.Abort = true;
+    log.Clear();
+    log.Abort = true; // at the rebuild's first report
+    log.AbortFrom = 1e-12;
+    log.AbortBelow = 0.5;
     win->Render();
     Check(rebuilt() && !raysAfter() && log.Starts == log.Ends && mapper->Pick(ren, 100, 80) == -1 &&
         errorCount == 0,
       "aborted in its rebuild, a window frame draws nothing of the volume, without an error");
-    log.Abort = false;
+    log.Clear();
     win->Render();
     Check(mapper->GetNumberOfDataBuilds() == builds + 2 && mapper->Pick(ren, 100, 80) == 1,
       "the next window frame rebuilds and draws the volume");
-    for (unsigned long tag : tags)
-      mapper->RemoveObserver(tag);
     mapper->RemoveObserver(errorTag);
   }
   return Failures ? EXIT_FAILURE : EXIT_SUCCESS;

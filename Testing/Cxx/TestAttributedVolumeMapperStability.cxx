@@ -998,34 +998,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     Volume v(40, 40, 40, 13.1, gray, labels, -1000, 1000);
     Renderer r;
     r.Show(v.Image, 0, 1000, false);
-    struct Log
-    {
-      std::vector<double> Progress;
-      int Starts = 0, Ends = 0;
-      bool Abort = false;
-      double AbortFrom = 0; // the abort at the first report from here on
-      std::vector<int> BuildsAt; // GetNumberOfDataBuilds at each report
-      vtkAttributedVolumeMapper* Mapper = nullptr;
-    } log;
-    log.Mapper = r.Mapper;
-    vtkNew<vtkCallbackCommand> observer;
-    observer->SetClientData(&log);
-    observer->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
-      Log& l = *static_cast<Log*>(client);
-      if (event == vtkCommand::StartEvent)
-        ++l.Starts;
-      else if (event == vtkCommand::EndEvent)
-        ++l.Ends;
-      else
-      {
-        l.Progress.push_back(*static_cast<double*>(data));
-        l.BuildsAt.push_back(l.Mapper->GetNumberOfDataBuilds());
-        if (l.Abort && l.Progress.back() >= l.AbortFrom)
-          l.Mapper->SetAbortExecute(1);
-      }
-    });
-    for (unsigned long e : { vtkCommand::StartEvent, vtkCommand::ProgressEvent, vtkCommand::EndEvent })
-      r.Mapper->AddObserver(e, observer);
+    avol::vtktest::FrameEvents log(r.Mapper);
     const int size = 512; // 256 tiles of 32^2: progress in 4 batches
     auto bytesOf = [](vtkImageData* image) {
       vtkDataArray* c = image->GetPointData()->GetArray("Color");
@@ -1035,15 +1008,11 @@ int TestAttributedVolumeMapperStability(int, char*[])
     vtkNew<vtkImageData> full;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, full) == 1, "the full frame renders");
     EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent (%d, %d)", log.Starts, log.Ends);
-    bool rising = log.Progress.size() >= 3 && log.Progress.back() == 1.0;
-    for (std::size_t i = 1; i < log.Progress.size(); ++i)
-      rising = rising && log.Progress[i] > log.Progress[i - 1] && log.Progress[i - 1] > 0;
-    EXPECT(rising, "%zu progress events rising to 1 (last %g)", log.Progress.size(),
+    EXPECT(log.Rising(3), "%zu progress events rising to 1 (last %g)", log.Progress.size(),
       log.Progress.empty() ? -1.0 : log.Progress.back());
     const int errors = r.Errors->Errors;
     const std::size_t events = log.Progress.size();
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     log.Abort = true;
     vtkNew<vtkImageData> stopped;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, stopped) == 0, "an aborted frame returns 0");
@@ -1060,8 +1029,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // the abort comes: it is kept (it was thrown away).
     vtkNew<vtkImageData> small, late;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, small) == 1, "a small frame renders");
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     log.Abort = true;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, late) == 1 && log.Progress.size() == 1 &&
         log.Progress[0] == 1.0,
@@ -1072,8 +1040,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     r.Mapper->AutoAdjustSampleDistancesOff();
     r.Mapper->SetSampleDistance(1.0 / 500);
     r.Mapper->EmptySpaceSkippingOff();
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     log.Abort = true;
     vtkNew<vtkImageData> slow;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 256, 256, slow) == 0, "an aborted slow frame returns 0");
@@ -1094,24 +1061,19 @@ int TestAttributedVolumeMapperStability(int, char*[])
     };
     const int builds = r.Mapper->GetNumberOfDataBuilds();
     v.Image->Modified();
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     vtkNew<vtkImageData> rebuilt;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, rebuilt) == 1, "the frame after a data change renders");
-    rising = log.Progress.size() >= 3 && log.Progress.back() == 1.0;
-    for (std::size_t i = 1; i < log.Progress.size(); ++i)
-      rising = rising && log.Progress[i] > log.Progress[i - 1] && log.Progress[i - 1] > 0;
     const long rebuilding = long(rebuildReports());
     // (the first report comes before the scan is counted as a build: from the scan itself)
-    EXPECT(rising && (!callerWorks || (rebuilding >= 1 && log.BuildsAt[0] == builds)) &&
+    EXPECT(log.Rising(3) && (!callerWorks || (rebuilding >= 1 && log.BuildsAt[0] == builds)) &&
         long(log.Progress.size()) > rebuilding,
       "the rebuild reports the first half of the progress (%ld of %zu events)", rebuilding, log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent with the rebuild (%d, %d)", log.Starts,
       log.Ends);
     EXPECT(bytesOf(rebuilt) == bytesOf(full), "and the image is the same");
     v.Image->Modified();
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     log.Abort = true;
     vtkNew<vtkImageData> cut;
     if (!callerWorks)
@@ -1123,8 +1085,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     EXPECT(log.Starts == 1 && log.Ends == 1 && r.Errors->Errors == errors, "its events paired, no error");
     EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "the aborted scan is not counted as a build");
     r.Mapper->SetNumberOfThreads(0);
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     vtkNew<vtkImageData> resumed;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
         r.Mapper->GetNumberOfDataBuilds() == builds + 2,
@@ -1135,8 +1096,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // is certain (with two, only the calling thread's tasks report).
     r.Mapper->SetNumberOfThreads(1);
     v.Image->Modified();
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     log.Abort = true;
     log.AbortFrom = 0.301;
     // One task of each array, then one of the gray ranges: 0.15, 0.3, 0.5, the abort at 0.5.
@@ -1146,8 +1106,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
       "a frame aborted in the gray ranges returns 0 (%zu events, the last %g)", log.Progress.size(),
       log.Progress.empty() ? -1.0 : log.Progress.back());
     EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 3, "(the scan before was complete)");
-    log = Log();
-    log.Mapper = r.Mapper;
+    log.Clear();
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
         r.Mapper->GetNumberOfDataBuilds() == builds + 4 && bytesOf(resumed) == bytesOf(full),
       "the next frame rebuilds again and renders the same image");
