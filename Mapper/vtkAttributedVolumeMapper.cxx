@@ -3,10 +3,12 @@
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeDisplay.h"
 
+#include "vtkArrayDispatch.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkDataArrayRange.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -40,6 +42,7 @@
 #include "avolRayCaster.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -71,23 +74,143 @@ avol::dmat4 ToGlm(vtkMatrix4x4* m)
   return g;
 }
 
-/// The range of component 0 of an array (finite values only, or all), from its values, not
-/// from VTK's range cache: that holds while the array's MTime does, and values written in place
-/// and announced by the image's Modified() leave it stale (a label beyond the cached range was
-/// read outside the label lookup). An alias of the same buffer has no cache; the user's array
-/// and its cache are left as they are. Once per change of the array.
-void RangeOf(vtkDataArray* a, bool finite, double r[2])
+/// Pieces of an array's values for the passes below (its range, its conversion): at least 2^21
+/// values each, a few milliseconds, after each of which a change of a large array reports its
+/// progress and can be stopped.
+constexpr vtkIdType ArrayGrain = vtkIdType(1) << 21;
+
+/// Whether value v counts for a range: not NaN, and finite if `finite` (as vtkDataArray's
+/// GetRange and GetFiniteRange).
+template <class T>
+bool Counts(T v, bool finite)
 {
-  vtkSmartPointer<vtkDataArray> alias = vtkSmartPointer<vtkDataArray>::Take(a->NewInstance());
-  alias->ShallowCopy(a);
-  if (finite)
+  if constexpr (std::is_floating_point<T>::value)
   {
-    alias->GetFiniteRange(r, 0);
+    return finite ? std::isfinite(v) : v == v;
   }
   else
   {
-    alias->GetRange(r, 0);
+    (void)v, (void)finite;
+    return true;
   }
+}
+
+/// Widens r to the values of T that count (Counts).
+template <class T, class Values>
+void Widen(const Values& values, bool finite, double r[2])
+{
+  T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+  bool any = false;
+  for (const T v : values)
+  {
+    if (Counts(v, finite))
+    {
+      lo = v < lo ? v : lo;
+      hi = v > hi ? v : hi;
+      any = true;
+    }
+  }
+  if (any)
+  {
+    r[0] = std::min(r[0], double(lo));
+    r[1] = std::max(r[1], double(hi));
+  }
+}
+
+/// The range of values [begin, end) of a one-component array, in r (merged: r only widens).
+struct RangeWorker
+{
+  template <class A>
+  void operator()(A* a, vtkIdType begin, vtkIdType end, bool finite, double r[2]) const
+  {
+    Widen<vtk::GetAPIType<A>>(vtk::DataArrayValueRange<1>(a, begin, end), finite, r);
+  }
+};
+
+/// Values [begin, end) of a one-component array as scale x (value - offset), converted to Out
+/// (as vtkDataArray::SetTuple1 of the double does), and the range of the results (finite ones)
+/// in r (merged).
+struct ConvertWorker
+{
+  template <class A, class Out>
+  void operator()(A* a, vtkIdType begin, vtkIdType end, double scale, double offset, Out* out, double r[2]) const
+  {
+    using T = vtk::GetAPIType<A>;
+    const auto values = vtk::DataArrayValueRange<1>(a, begin, end);
+    Out* o = out + begin;
+    for (const T v : values)
+    {
+      *o++ = static_cast<Out>(scale * (double(v) - offset));
+    }
+    struct Span
+    {
+      const Out *B, *E;
+      const Out* begin() const { return B; }
+      const Out* end() const { return E; }
+    };
+    Widen<Out>(Span{ out + begin, out + end }, true, r);
+  }
+};
+
+/// vtkArrayDispatch's arrays, or any other through the vtkDataArray API.
+template <class Worker, class... Args>
+void DispatchArray(vtkDataArray* a, const Worker& worker, Args&&... args)
+{
+  if (!vtkArrayDispatch::Dispatch::Execute(a, worker, args...))
+  {
+    worker(a, args...);
+  }
+}
+
+/// The threads for a pass over array a: the frame's for vtkArrayDispatch's arrays (plain
+/// memory); this thread alone for any other kind, whose reads through the vtkDataArray API
+/// VTK does not promise to be thread-safe. (The progress reports stay.)
+avol::Parallelism ThreadsFor(vtkDataArray* a, const avol::Parallelism& threads)
+{
+  if (vtkArrayDispatch::Dispatch::Execute(a, [](auto*) {}))
+  {
+    return threads;
+  }
+  avol::Parallelism serial = threads;
+  serial.Run = nullptr;
+  return serial;
+}
+
+/// `job(begin, end, piece's range)` over the pieces of an array of n values, divided among the
+/// frame's threads and reporting to them; r is the union of the pieces' ranges ({+inf, -inf}:
+/// no value counted). False if the progress callback stopped it.
+bool InPieces(vtkIdType n, const avol::Parallelism& threads, double r[2],
+  const std::function<void(vtkIdType, vtkIdType, double[2])>& job)
+{
+  const int pieces = threads.FinePieces(n, ArrayGrain);
+  std::vector<std::array<double, 2>> ranges(std::size_t(pieces),
+    std::array<double, 2>{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() });
+  const bool complete = threads.ForReporting(pieces, [&](int k) {
+    job(vtkIdType(avol::Parallelism::Begin(k, pieces, n)), vtkIdType(avol::Parallelism::Begin(k + 1, pieces, n)),
+      ranges[std::size_t(k)].data());
+  });
+  r[0] = std::numeric_limits<double>::infinity();
+  r[1] = -std::numeric_limits<double>::infinity();
+  for (const std::array<double, 2>& p : ranges)
+  {
+    r[0] = std::min(r[0], p[0]);
+    r[1] = std::max(r[1], p[1]);
+  }
+  return complete;
+}
+
+/// The range of a one-component array (finite values only, or all but NaN; none: {+inf,
+/// -inf}), from its values, not from VTK's range cache: that holds while the array's MTime
+/// does, and values written in place and announced by the image's Modified() leave it stale (a
+/// label beyond the cached range was read outside the label lookup). The user's array and its
+/// cache are left as they are. Once per change of the array, in pieces on the frame's threads;
+/// false if the progress callback stopped it.
+bool RangeOf(vtkDataArray* a, bool finite, double r[2], const avol::Parallelism& threads)
+{
+  return InPieces(a->GetNumberOfTuples(), ThreadsFor(a, threads), r,
+    [a, finite](vtkIdType begin, vtkIdType end, double piece[2]) {
+      DispatchArray(a, RangeWorker(), begin, end, finite, piece);
+    });
 }
 
 /// An array as the core reads it: in place when its type and layout allow, else converted
@@ -102,20 +225,7 @@ struct ArrayView
   double Offset = 0;               // gray values: Read = (Source - Offset) x Scale
   double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
-  double ReadRange[2] = { 0, 0 };  // of Read (finite values for gray values), set by SetReadRange
-
-  /// Read's range, once per change: Source's (`sourceRange`, RangeOf) when read in place,
-  /// else the converted copy's.
-  void SetReadRange(bool finite, const double sourceRange[2])
-  {
-    if (this->Read == this->Source)
-    {
-      this->ReadRange[0] = sourceRange[0];
-      this->ReadRange[1] = sourceRange[1];
-      return;
-    }
-    RangeOf(this->Read, finite, this->ReadRange);
-  }
+  double ReadRange[2] = { 0, 0 };  // of Read (finite values for gray values)
 
   /// Whether `source`, held by image `holder`, may have changed since the last call. Values
   /// written in place are announced either by the array's Modified() or, as often, by the
@@ -140,18 +250,29 @@ struct ArrayView
     return true;
   }
 
-  void ConvertTo(int vtkType, double scale = 1, double offset = 0)
+  /// Read becomes a copy of Source of type Out (float or int), scale x (value - offset), and
+  /// ReadRange the copy's range (finite values). In pieces on the frame's threads; false if
+  /// the progress callback stopped it (the view is then to be forgotten).
+  template <class Out>
+  bool ConvertTo(const avol::Parallelism& threads, double scale = 1, double offset = 0)
   {
-    this->Converted.TakeReference(vtkDataArray::CreateDataArray(vtkType));
+    using Array = std::conditional_t<std::is_same<Out, float>::value, vtkFloatArray, vtkIntArray>;
+    vtkSmartPointer<Array> copy = vtkSmartPointer<Array>::New();
     const vtkIdType n = this->Source->GetNumberOfTuples();
-    this->Converted->SetNumberOfTuples(n);
-    for (vtkIdType i = 0; i < n; ++i)
+    copy->SetNumberOfTuples(n);
+    Out* out = copy->GetPointer(0);
+    vtkDataArray* source = this->Source;
+    if (!InPieces(n, ThreadsFor(source, threads), this->ReadRange, [=](vtkIdType begin, vtkIdType end, double piece[2]) {
+          DispatchArray(source, ConvertWorker(), begin, end, scale, offset, out, piece);
+        }))
     {
-      this->Converted->SetTuple1(i, scale * (this->Source->GetComponent(i, 0) - offset));
+      return false;
     }
+    this->Converted = copy;
     this->Read = this->Converted;
     this->Offset = offset;
     this->Scale = scale;
+    return true;
   }
 
   /// A value (an object's bound) in the units of Read.
@@ -182,6 +303,8 @@ struct ArrayView
     {
       out[i] = int(std::lower_bound(ranks.begin(), ranks.end(), values[std::size_t(i)]) - ranks.begin());
     }
+    this->ReadRange[0] = 0;
+    this->ReadRange[1] = double(ranks.size()) - 1;
     this->Ranks = std::move(ranks);
     this->Read = this->Converted;
     return true;
@@ -349,6 +472,9 @@ struct vtkAttributedVolumeMapper::Internals
   /// A frame begins: the last one's statistics go (a frame that fails reports none).
   void StartFrame(vtkAttributedVolumeMapper* m)
   {
+    // A frame starts afresh, as VTK's pipeline resets the abort flag before an algorithm
+    // executes.
+    m->SetAbortExecute(0);
     this->Stats = avol::Statistics();
     this->KernelName.clear();
     m->LastRenderTime = 0;
@@ -743,19 +869,25 @@ namespace
 class FrameBuilder
 {
 public:
-  FrameBuilder(vtkAttributedVolumeMapper* mapper, vtkAttributedVolumeMapper::Internals& impl)
+  /// `threads`: the frame's, for the passes over arrays read afresh (their ranges, their
+  /// conversions), which report to it.
+  FrameBuilder(vtkAttributedVolumeMapper* mapper, vtkAttributedVolumeMapper::Internals& impl,
+    const avol::Parallelism& threads)
     : Mapper(mapper)
     , Impl(impl)
+    , Threads(threads)
   {
   }
 
   /// Fills `frame` for an image of width x height at the given aspect; on failure returns a
-  /// message. Invalidates the caster's data caches when the arrays changed.
+  /// message (RayCaster::Aborted: stopped by the progress callback). Invalidates the caster's
+  /// data caches when the arrays changed.
   std::string Build(vtkRenderer* ren, vtkVolume* vol, int width, int height, double aspect, avol::Frame& frame);
 
 private:
   vtkAttributedVolumeMapper* Mapper;
   vtkAttributedVolumeMapper::Internals& Impl;
+  const avol::Parallelism& Threads;
 
   std::string Arrays(vtkImageData* image, vtkImageData* labelImage, avol::Frame& frame, bool& changed);
   std::string Lights(vtkRenderer* ren, avol::Frame& frame);
@@ -904,6 +1036,7 @@ std::string FrameBuilder::Arrays(
   {
     sameType &= volumes[v]->GetDataType() == gray->GetDataType();
   }
+  const int arrays = numberOfVolumes + 1; // the gray values' and the labels'
   const bool retype = sameType != this->Impl.SameGrayTypes;
   this->Impl.SameGrayTypes = sameType;
   for (int v = 0; v < numberOfVolumes; ++v)
@@ -916,16 +1049,21 @@ std::string FrameBuilder::Arrays(
     if (view.Update(volumes[v], holders[v]))
     {
       changed = true;
+      // Each array read afresh reports its share of the progress: its range, its conversion.
+      const avol::Parallelism share = this->Threads.Part(double(v) / arrays, double(v + 1) / arrays);
       avol::ScalarType t;
-      double offset, scale, sourceRange[2];
-      RangeOf(volumes[v], true, sourceRange);
-      GrayTransformFor(volumes[v], sourceRange, offset, scale);
-      if (!sameType || !InPlaceGray(volumes[v]->GetDataType(), t) || !volumes[v]->HasStandardMemoryLayout() ||
-        scale != 1 || offset != 0)
+      double offset, scale;
+      if (!RangeOf(volumes[v], true, view.ReadRange, share.Part(0.0, 0.5)))
       {
-        view.ConvertTo(VTK_FLOAT, scale, offset);
+        return avol::RayCaster::Aborted;
       }
-      view.SetReadRange(true, sourceRange);
+      GrayTransformFor(volumes[v], view.ReadRange, offset, scale);
+      if ((!sameType || !InPlaceGray(volumes[v]->GetDataType(), t) ||
+            !volumes[v]->HasStandardMemoryLayout() || scale != 1 || offset != 0) &&
+        !view.ConvertTo<float>(share.Part(0.5, 1.0), scale, offset))
+      {
+        return avol::RayCaster::Aborted;
+      }
     }
   }
   for (int v = numberOfVolumes; v < avol::Frame::MaxVolumes; ++v)
@@ -937,8 +1075,12 @@ std::string FrameBuilder::Arrays(
   {
     changed = true;
     avol::LabelType t;
-    double r[2];
-    RangeOf(labels, false, r);
+    double* r = this->Impl.Labels.ReadRange; // (read in place: the source's)
+    const avol::Parallelism share = this->Threads.Part(double(numberOfVolumes) / arrays, 1.0);
+    if (!RangeOf(labels, false, r, share.Part(0.0, 0.5)))
+    {
+      return avol::RayCaster::Aborted;
+    }
     if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
     {
       // The Label image reports labels as 32-bit integers.
@@ -954,11 +1096,11 @@ std::string FrameBuilder::Arrays(
         return "the label map holds more than 2^24 distinct labels";
       }
     }
-    else if (!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout())
+    else if ((!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout()) &&
+      !this->Impl.Labels.ConvertTo<int>(share.Part(0.5, 1.0)))
     {
-      this->Impl.Labels.ConvertTo(VTK_INT);
+      return avol::RayCaster::Aborted;
     }
-    this->Impl.Labels.SetReadRange(false, r);
   }
 
   for (int v = 0; v < numberOfVolumes; ++v)
@@ -1162,23 +1304,31 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   }
   bool dataChanged = false;
   std::string err;
-  try
+  // A view may have recorded its new source before its range or conversion was done (out of
+  // memory, stopped): all are forgotten, so that the next frame reads the arrays afresh.
+  auto forget = [this]
   {
-    err = this->Arrays(image, labelImage, frame, dataChanged);
-  }
-  catch (const std::bad_alloc&)
-  {
-    // A view may have recorded its new source before its conversion failed: forget them
-    // all, so that the next frame reads the arrays afresh.
     for (ArrayView& v : this->Impl.Gray)
     {
       v = ArrayView();
     }
     this->Impl.Labels = ArrayView();
     this->Impl.Caster.InvalidateData();
+  };
+  try
+  {
+    err = this->Arrays(image, labelImage, frame, dataChanged);
+  }
+  catch (const std::bad_alloc&)
+  {
+    forget();
     throw;
   }
-  if (dataChanged)
+  if (err == avol::RayCaster::Aborted)
+  {
+    forget();
+  }
+  else if (dataChanged)
   {
     // At once, even if this frame fails below or in Prepare: the arrays' times are recorded
     // now, and the next frame would not see the change again.
@@ -1441,14 +1591,10 @@ std::string OrOutOfMemory(F&& f, C cleanUp = [] {})
   }
 }
 
-/// The caster's Prepare, its rebuilds divided among the frame's threads (vtkSMPTools, at most
-/// as many as its rays get) and reporting to `progress`; out of memory, its caches are rebuilt
-/// on the next frame. A frame starts afresh, as VTK's pipeline resets the abort flag before an
-/// algorithm executes.
-std::string PrepareOrOutOfMemory(vtkAttributedVolumeMapper* m, avol::RayCaster& caster, const avol::Frame& frame,
-  int numberOfThreads, std::function<bool(double)> progress)
+/// The threads of a frame's preparations (vtkSMPTools, at most as many as its rays get),
+/// reporting to `progress`.
+avol::Parallelism FrameThreads(int numberOfThreads, std::function<bool(double)> progress)
 {
-  m->SetAbortExecute(0);
   avol::Parallelism parallel;
   parallel.Progress = std::move(progress);
   parallel.Workers = numberOfThreads > 0 ? numberOfThreads : vtkSMPTools::GetEstimatedNumberOfThreads();
@@ -1482,7 +1628,21 @@ std::string PrepareOrOutOfMemory(vtkAttributedVolumeMapper* m, avol::RayCaster& 
       std::rethrow_exception(failure);
     }
   };
-  caster.SetParallelism(parallel);
+  return parallel;
+}
+
+/// The share of a rebuild's progress that the passes over arrays read afresh report (their
+/// ranges and conversions, FrameBuilder: 0.28 s of a 512^3 change of the data); the caster's
+/// Prepare reports the rest.
+constexpr double ArraysShare = 0.2;
+
+/// The caster's Prepare, its rebuilds divided among the frame's threads; out of memory, its
+/// caches are rebuilt on the next frame.
+std::string PrepareOrOutOfMemory(avol::RayCaster& caster,
+  const avol::Frame& frame,
+  const avol::Parallelism& threads)
+{
+  caster.SetParallelism(threads.Part(ArraysShare, 1.0));
   return OrOutOfMemory([&] { return caster.Prepare(frame); }, [&] { caster.InvalidateData(); });
 }
 
@@ -1633,8 +1793,14 @@ int vtkAttributedVolumeMapper::RenderToImage(
     return 0;
   }
   avol::Frame frame;
+  const avol::Parallelism threads = FrameThreads(
+    this->NumberOfThreads, [this](double f) { return this->Impl->RebuildProgress(this, f); });
   const std::string err = OrOutOfMemory(
-    [&] { return FrameBuilder(this, *this->Impl).Build(ren, vol, width, height, double(width) / height, frame); });
+    [&]
+    {
+      return FrameBuilder(this, *this->Impl, threads.Part(0.0, ArraysShare))
+        .Build(ren, vol, width, height, double(width) / height, frame);
+    });
   std::string prep = err.empty() ? std::string() : err;
   if (prep.empty() && this->OracleImage)
   {
@@ -1656,8 +1822,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   }
   if (prep.empty())
   {
-    prep = PrepareOrOutOfMemory(this, this->Impl->Caster, frame, this->NumberOfThreads,
-      [this](double f) { return this->Impl->RebuildProgress(this, f); });
+    prep = PrepareOrOutOfMemory(this->Impl->Caster, frame, threads);
   }
   if (!prep.empty())
   {
@@ -1765,8 +1930,14 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   impl.StartFrame(this);
   avol::Frame frame;
   this->LastDepthRead = false;
-  std::string err =
-    OrOutOfMemory([&] { return FrameBuilder(this, impl).Build(ren, vol, width, height, double(vw) / vh, frame); });
+  const avol::Parallelism threads = FrameThreads(
+    this->NumberOfThreads, [this](double f) { return this->Impl->RebuildProgress(this, f); });
+  std::string err = OrOutOfMemory(
+    [&]
+    {
+      return FrameBuilder(this, impl, threads.Part(0.0, ArraysShare))
+        .Build(ren, vol, width, height, double(vw) / vh, frame);
+    });
   if (err.empty())
   {
     // Rays end at the opaque geometry already drawn: the window's depth at each ray's pixel.
@@ -1794,8 +1965,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       frame.DepthLimit = impl.DepthLimit.data();
       this->LastDepthRead = true;
     }
-    err = PrepareOrOutOfMemory(
-      this, impl.Caster, frame, this->NumberOfThreads, [this](double f) { return this->Impl->RebuildProgress(this, f); });
+    err = PrepareOrOutOfMemory(impl.Caster, frame, threads);
   }
   if (!err.empty())
   {

@@ -349,8 +349,9 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
 
   // The object table: lookup table and active macro-cells only when it (or the data) changed.
-  const bool tableChanged = !SameClassification(frame.Objects, this->ActivatedFor) ||
-    lv.Range[0] != this->LutRange[0] || lv.Range[1] != this->LutRange[1];
+  const bool tableChanged = !this->TableValid ||
+    !SameClassification(frame.Objects, this->ActivatedFor) || lv.Range[0] != this->LutRange[0] ||
+    lv.Range[1] != this->LutRange[1];
   const bool dataChanged = !this->DataValid || !SameGrid(lv.Dims, this->F.Labels.Dims);
   this->F = frame;
   if (tableChanged || dataChanged)
@@ -369,7 +370,9 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   // A change of the data is the long part of a preparation (0.6 s on 512^3): the scan of the
   // macro-cells reports as the first 60 % of it, the objects' gray ranges as the rest. Stopped
-  // by the progress callback, it leaves the data to be scanned again by the next Prepare.
+  // by the progress callback in the scan, it leaves the data to be scanned again by the next
+  // Prepare; in the gray ranges, it keeps the scan, and the next Prepare makes the table's part
+  // again.
   const Parallelism scan = this->Par.Part(0.0, 0.6);
   const Parallelism ranges = this->Par.Part(dataChanged ? 0.6 : 0.0, 1.0);
   if (dataChanged)
@@ -429,7 +432,10 @@ std::string RayCaster::Prepare(const Frame& frame)
         });
         if (!complete)
         {
-          this->DataValid = false; // the next Prepare starts over
+          // The scan of the data is complete and kept: the next Prepare makes the table's
+          // part again, these ranges included.
+          this->TableValid = false;
+          this->RangesFor.clear();
           return Aborted;
         }
       }
@@ -453,6 +459,7 @@ std::string RayCaster::Prepare(const Frame& frame)
       }
       this->ToleranceWidths[o] = UsableWidth(width);
     }
+    this->TableValid = true;
   }
 
   // Per-object constants the kernels read (cheap; colours may change every frame).

@@ -145,6 +145,7 @@ private:
   int DataBuilds = 0, TableBuilds = 0;
   // The table the lookup table and active cells were made for (only the fields they use).
   std::vector<ObjectDesc> ActivatedFor;
+  bool TableValid = false; // false: the table's part is to be made again (a stopped Prepare)
   bool BitsWide = false; // WideIndicator of the frame the cell bits are computed for
   std::int64_t LutRange[2] = { 1, 0 };
   TileKernel Kernel = nullptr;

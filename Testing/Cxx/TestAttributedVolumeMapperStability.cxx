@@ -26,6 +26,8 @@
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkAOSDataArrayTemplate.h"
+#include "vtkSOADataArrayTemplate.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
 #include "vtkShortArray.h"
@@ -45,6 +47,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
@@ -339,10 +342,37 @@ void LabelAtMaximum(const char* name)
   }
   CheckSphere(r, v, what, 0.3);
 }
+
+// Gray values and labels in another memory layout (vtkSOADataArrayTemplate, which the mapper
+// converts, as it does arrays of types it does not read in place): the image of the standard
+// layout, bit for bit, and the arrays unchanged.
+template <class G, class L>
+void OtherLayout(const char* name)
+{
+  vtkNew<vtkAOSDataArrayTemplate<G>> gray;
+  vtkNew<vtkAOSDataArrayTemplate<L>> labels;
+  vtkNew<vtkSOADataArrayTemplate<G>> soaGray;
+  vtkNew<vtkSOADataArrayTemplate<L>> soaLabels;
+  Volume standard(24, 24, 24, 7.3, gray, labels, 0, 200), other(24, 24, 24, 7.3, soaGray, soaLabels, 0, 200);
+  Renderer r;
+  r.Show(standard.Image, 100, 200);
+  vtkNew<vtkImageData> a, b;
+  const bool first = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, a) == 1;
+  const double sums[2] = { Checksum(soaGray), Checksum(soaLabels) };
+  r.Mapper->SetInputDataObject(other.Image);
+  const bool second = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, b) == 1;
+  EXPECT(first && second && ImageBytes(a) == ImageBytes(b) && a->GetNumberOfPoints() == 48 * 48,
+    "%s in the struct-of-arrays layout: the image of the standard layout", name);
+  EXPECT(Checksum(soaGray) == sums[0] && Checksum(soaLabels) == sums[1], "%s: the input is unchanged", name);
+  std::printf("%-48s the same image as the standard layout\n", (std::string(name) + ", SOA layout").c_str());
+}
 } // namespace
 
 int TestAttributedVolumeMapperStability(int, char*[])
 {
+  OtherLayout<float, unsigned short>("float gray, unsigned short labels");
+  OtherLayout<double, int>("double gray, int labels");
+
   FullRange<vtkUnsignedCharArray>("unsigned char");
   FullRange<vtkSignedCharArray>("signed char");
   FullRange<vtkShortArray>("short");
@@ -1049,67 +1079,90 @@ int TestAttributedVolumeMapperStability(int, char*[])
       log.Progress.empty() ? -1.0 : log.Progress[0]);
     r.Mapper->AutoAdjustSampleDistancesOn();
     r.Mapper->EmptySpaceSkippingOn();
-    // After a change of the data, the frame first rebuilds the macro-cells and the objects'
-    // gray ranges, which report the first half of its progress (below 0.5; the rays then
-    // report from 0.5 on) within the same StartEvent and EndEvent. An abort there stops the
-    // rebuild: 0, an empty output, no error; the next frame rebuilds and renders the image.
-    // The rebuild's reports come from the calling thread, after its pieces: a backend whose
-    // calling thread only waits for its workers (VTK's STDThread) makes none with two threads.
+    // After a change of the data, the frame first reads the changed arrays (their ranges) and
+    // rebuilds the macro-cells and the objects' gray ranges, which report the first half of
+    // its progress (below 0.5; the arrays up to 0.1; the rays then report from 0.5 on) within
+    // the same StartEvent and EndEvent. An abort there stops the rebuild: 0, an empty output,
+    // no error; the next frame goes on and renders the image. The rebuild's reports come from
+    // the calling thread, after its pieces: a backend whose calling thread only waits for its
+    // workers (VTK's STDThread) makes none with two threads.
     const bool callerWorks = std::strcmp(vtkSMPTools::GetBackend(), "STDThread") != 0;
-    auto rebuildReports = [&log] {
-      return std::count_if(log.Progress.begin(), log.Progress.end(), [](double f) { return f < 0.5; });
+    auto reportsBelow = [&log](double limit) {
+      return long(std::count_if(log.Progress.begin(), log.Progress.end(), [limit](double f) { return f < limit; }));
     };
     const int builds = r.Mapper->GetNumberOfDataBuilds();
     v.Image->Modified();
     log.Clear();
     vtkNew<vtkImageData> rebuilt;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, rebuilt) == 1, "the frame after a data change renders");
-    const long rebuilding = long(rebuildReports());
-    // (the first report comes before the scan is counted as a build: from the scan itself)
-    EXPECT(log.Rising(3) && (!callerWorks || (rebuilding >= 1 && log.BuildsAt[0] == builds)) &&
+    const long rebuilding = reportsBelow(0.5);
+    // (the first report comes before the scan is counted as a build: from the arrays)
+    EXPECT(log.Rising(3) && (!callerWorks || (reportsBelow(0.1 + 1e-12) >= 1 && log.BuildsAt[0] == builds)) &&
         long(log.Progress.size()) > rebuilding,
-      "the rebuild reports the first half of the progress (%ld of %zu events)", rebuilding, log.Progress.size());
+      "the rebuild reports the first half of the progress, the arrays first (%ld of %zu events)", rebuilding,
+      log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1, "one StartEvent and one EndEvent with the rebuild (%d, %d)", log.Starts,
       log.Ends);
     EXPECT(bytesOf(rebuilt) == bytesOf(full), "and the image is the same");
+    // Stopped at the rebuild's first report, in the arrays.
     v.Image->Modified();
     log.Clear();
     log.Abort = true;
-    vtkNew<vtkImageData> cut;
+    vtkNew<vtkImageData> cut, resumed;
     if (!callerWorks)
       r.Mapper->SetNumberOfThreads(1);
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0, "a frame aborted in its rebuild returns 0");
-    EXPECT(log.Progress.size() == 1 && log.Progress[0] < 0.5 && log.BuildsAt[0] == builds + 1 &&
+    EXPECT(log.Progress.size() == 1 && log.Progress[0] <= 0.1 && log.BuildsAt[0] == builds + 1 &&
         cut->GetNumberOfPoints() == 0,
-      "it stops at the rebuild's first report, the output empty (%zu events)", log.Progress.size());
+      "it stops at the rebuild's first report, in the arrays, the output empty (%zu events)", log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1 && r.Errors->Errors == errors, "its events paired, no error");
-    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "the aborted scan is not counted as a build");
+    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "nothing was built");
     r.Mapper->SetNumberOfThreads(0);
     log.Clear();
-    vtkNew<vtkImageData> resumed;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
-        r.Mapper->GetNumberOfDataBuilds() == builds + 2,
-      "the next frame rebuilds and renders");
+        r.Mapper->GetNumberOfDataBuilds() == builds + 2 && (!callerWorks || reportsBelow(0.1 + 1e-12) >= 1),
+      "the next frame reads the arrays again, rebuilds and renders");
     EXPECT(bytesOf(resumed) == bytesOf(full), "the image after an aborted rebuild is the same");
-    // The same, aborted after the macro-cells' scan, in the objects' gray ranges (the second
-    // part of the rebuild, (0.3, 0.5] of the frame's progress). One thread: its report there
-    // is certain (with two, only the calling thread's tasks report).
+    // With one thread every piece reports; each array here is one piece (below 2^21 values).
+    // The arrays' ranges report 0.025 and 0.075 (the gray values', the labels'), the scan of
+    // the two arrays 0.22 and 0.34, the gray ranges 0.5.
     r.Mapper->SetNumberOfThreads(1);
+    auto exactly = [&log](std::initializer_list<double> expected) {
+      bool same = log.Progress.size() == expected.size();
+      std::size_t k = 0;
+      for (double e : expected)
+        same = same && std::fabs(log.Progress[k++] - e) < 1e-12;
+      return same;
+    };
+    // Stopped in the scan: the next frame scans again, without reading the arrays again.
     v.Image->Modified();
     log.Clear();
     log.Abort = true;
-    log.AbortFrom = 0.301;
-    // One task of each array, then one of the gray ranges: 0.15, 0.3, 0.5, the abort at 0.5.
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && log.Progress.size() == 3 &&
-        std::fabs(log.Progress[0] - 0.15) < 1e-12 && std::fabs(log.Progress[1] - 0.3) < 1e-12 &&
-        std::fabs(log.Progress[2] - 0.5) < 1e-12,
-      "a frame aborted in the gray ranges returns 0 (%zu events, the last %g)", log.Progress.size(),
+    log.AbortFrom = 0.101;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && exactly({ 0.025, 0.075, 0.22 }),
+      "a frame aborted in the scan returns 0 (%zu events, the last %g)", log.Progress.size(),
       log.Progress.empty() ? -1.0 : log.Progress.back());
-    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 3, "(the scan before was complete)");
+    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 2, "the aborted scan is not counted as a build");
     log.Clear();
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
-        r.Mapper->GetNumberOfDataBuilds() == builds + 4 && bytesOf(resumed) == bytesOf(full),
-      "the next frame rebuilds again and renders the same image");
+        r.Mapper->GetNumberOfDataBuilds() == builds + 3 && reportsBelow(0.1 + 1e-12) == 0 &&
+        log.Progress.size() >= 3 && std::fabs(log.Progress[0] - 0.22) < 1e-12 && bytesOf(resumed) == bytesOf(full),
+      "the next frame scans again (from 0.22), not the arrays, and renders the same image");
+    // Stopped in the objects' gray ranges: the next frame keeps the scan, makes the gray
+    // ranges again (reporting 0.5) and renders the same image.
+    v.Image->Modified();
+    log.Clear();
+    log.Abort = true;
+    log.AbortFrom = 0.341;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && exactly({ 0.025, 0.075, 0.22, 0.34, 0.5 }),
+      "a frame aborted in the gray ranges returns 0 (%zu events, the last %g)", log.Progress.size(),
+      log.Progress.empty() ? -1.0 : log.Progress.back());
+    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 4, "(the scan before was complete)");
+    log.Clear();
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
+        r.Mapper->GetNumberOfDataBuilds() == builds + 4 && log.Progress.size() >= 2 &&
+        std::fabs(log.Progress[0] - 0.5) < 1e-12 && bytesOf(resumed) == bytesOf(full),
+      "the next frame keeps the scan, makes the gray ranges again and renders the same image");
     r.Mapper->SetNumberOfThreads(0);
     std::printf("%-48s %zu progress events; aborted after the first; a rebuild reports %ld\n", "progress and abort",
       events, rebuilding);
