@@ -74,9 +74,9 @@ avol::dmat4 ToGlm(vtkMatrix4x4* m)
   return g;
 }
 
-/// Pieces of an array's values for the passes below (its range, its conversion): at least 2^21
-/// values each, a few milliseconds, after each of which a change of a large array reports its
-/// progress and can be stopped.
+/// Pieces of an array's values for the passes below (its range, its conversion): 2^21 values or
+/// more each (a few milliseconds; smaller arrays are cut into one piece per thread), after each
+/// of which a change of a large array reports its progress and can be stopped.
 constexpr vtkIdType ArrayGrain = vtkIdType(1) << 21;
 
 /// Whether value v counts for a range: not NaN, and finite if `finite` (as vtkDataArray's
@@ -162,12 +162,12 @@ void DispatchArray(vtkDataArray* a, const Worker& worker, Args&&... args)
   }
 }
 
-/// The threads for a pass over array a: the frame's for vtkArrayDispatch's arrays (plain
-/// memory); this thread alone for any other kind, whose reads through the vtkDataArray API
-/// VTK does not promise to be thread-safe. (The progress reports stay.)
+/// The threads for a pass over array a: the frame's for arrays in plain memory that
+/// vtkArrayDispatch reads; this thread alone for any other kind (another layout, an implicit
+/// array), whose reads VTK does not promise to be thread-safe. (The progress reports stay.)
 avol::Parallelism ThreadsFor(vtkDataArray* a, const avol::Parallelism& threads)
 {
-  if (vtkArrayDispatch::Dispatch::Execute(a, [](auto*) {}))
+  if (a->HasStandardMemoryLayout() && vtkArrayDispatch::Dispatch::Execute(a, [](auto*) {}))
   {
     return threads;
   }
@@ -256,6 +256,7 @@ struct ArrayView
   template <class Out>
   bool ConvertTo(const avol::Parallelism& threads, double scale = 1, double offset = 0)
   {
+    static_assert(std::is_same<Out, float>::value || std::is_same<Out, int>::value, "float or int");
     using Array = std::conditional_t<std::is_same<Out, float>::value, vtkFloatArray, vtkIntArray>;
     vtkSmartPointer<Array> copy = vtkSmartPointer<Array>::New();
     const vtkIdType n = this->Source->GetNumberOfTuples();
@@ -280,7 +281,8 @@ struct ArrayView
 
   /// Labels whose values span too much for a dense lookup table (or exceed a 32-bit integer)
   /// become the index of their value among the distinct values of the map. False if there
-  /// are more than `maxDistinct` distinct values.
+  /// are more than `maxDistinct` distinct values. (Serial, neither reported nor stopped: a sort
+  /// of all the labels, for maps of sparse label values only.)
   bool Compact(std::size_t maxDistinct)
   {
     const vtkIdType n = this->Source->GetNumberOfTuples();
@@ -887,7 +889,7 @@ public:
 private:
   vtkAttributedVolumeMapper* Mapper;
   vtkAttributedVolumeMapper::Internals& Impl;
-  const avol::Parallelism& Threads;
+  const avol::Parallelism Threads;
 
   std::string Arrays(vtkImageData* image, vtkImageData* labelImage, avol::Frame& frame, bool& changed);
   std::string Lights(vtkRenderer* ren, avol::Frame& frame);
@@ -1632,8 +1634,8 @@ avol::Parallelism FrameThreads(int numberOfThreads, std::function<bool(double)> 
 }
 
 /// The share of a rebuild's progress that the passes over arrays read afresh report (their
-/// ranges and conversions, FrameBuilder: 0.28 s of a 512^3 change of the data); the caster's
-/// Prepare reports the rest.
+/// ranges and conversions, FrameBuilder), about their share of a 512^3 change of the data's
+/// time; the caster's Prepare reports the rest.
 constexpr double ArraysShare = 0.2;
 
 /// The caster's Prepare, its rebuilds divided among the frame's threads; out of memory, its

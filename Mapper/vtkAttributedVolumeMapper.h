@@ -57,8 +57,9 @@
  * and rebuilds the acceleration structures: these report the first half of its progress (the
  * arrays up to 0.1, the macro-cells' scan up to 0.34, the objects' gray ranges up to 0.5) and
  * stop at SetAbortExecute (not at the window's abort, which would drop the rebuild at every
- * interactive frame); the next frame then goes on from the step that was stopped (the arrays,
- * the scan, or the gray ranges, keeping the scan). The rebuild reports from the calling thread
+ * interactive frame); the next frame then goes on from the step that was stopped: it reads all
+ * the changed arrays again, or scans again, or (stopped in the gray ranges) keeps the scan. The
+ * rebuild reports from the calling thread
  * while vtkSMPTools' workers go on (with VTK's STDThread backend, whose calling thread only
  * waits, it reports only with one thread): ProgressEvent observers must not render.
  *

@@ -3,8 +3,9 @@
 // types with more digits than a float, NaN and +-Inf gray values, label types at
 // their maximum, labels missing from the table, 65 535 labels in a ushort map, geometry
 // extremes (origin 1e7, spacing 1e-4 and 1e4, CT-like 0.3 x 0.3 x 5, negative spacing, single
-// slice, 2 x 2 x 2), bad input (clear error, no image, input untouched) and bit-identical
-// images for 1, 2 and 8 threads.
+// slice, 2 x 2 x 2), arrays in another memory layout, bad input (clear error, no image, input
+// untouched), bit-identical images for 1, 2 and 8 threads, and progress and abort (of the rays,
+// and of the rebuild after a change of the data: the arrays, their conversion, the scan).
 //
 // Every image must pass CheckImage: no NaN/Inf in Color, Position, Normal, Depth; Depth in
 // [0, 1]; a hit has a label of the table and a unit normal; a miss has zero
@@ -12,6 +13,7 @@
 #include "vtkAttributedObjectTable.h"
 #include "vtkAttributedVolumeMapper.h"
 
+#include "vtkAOSDataArrayTemplate.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCharArray.h"
@@ -26,10 +28,9 @@
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
-#include "vtkAOSDataArrayTemplate.h"
-#include "vtkSOADataArrayTemplate.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
+#include "vtkSOADataArrayTemplate.h"
 #include "vtkShortArray.h"
 #include "vtkSignedCharArray.h"
 #include "vtkSmartPointer.h"
@@ -366,12 +367,61 @@ void OtherLayout(const char* name)
   EXPECT(Checksum(soaGray) == sums[0] && Checksum(soaLabels) == sums[1], "%s: the input is unchanged", name);
   std::printf("%-48s the same image as the standard layout\n", (std::string(name) + ", SOA layout").c_str());
 }
+
+// Gray values that are all NaN: nothing classifies, the image is background, no error.
+void AllNaN()
+{
+  vtkNew<vtkFloatArray> gray;
+  vtkNew<vtkUnsignedCharArray> labels;
+  Volume v(16, 16, 16, 5.3, gray, labels, 0, 200);
+  gray->Fill(std::numeric_limits<float>::quiet_NaN());
+  Renderer r;
+  r.Show(v.Image, 100, 200);
+  const Result res = RenderAndCheck(r, "all-NaN gray values", 32, &v);
+  EXPECT(res.Rendered && res.Hits == 0 && r.Errors->Errors == 0,
+    "all-NaN gray values: background without an error (%d hits, %d errors)", res.Hits, r.Errors->Errors);
+  std::printf("%-48s background, no error\n", "all-NaN gray values");
+}
+
+// A conversion (double gray values, read as float) reports as a piece of the rebuild and stops
+// at an abort; the next frame reads the arrays again and renders the image of a frame that was
+// never stopped. One thread, arrays of one piece: the gray values' range reports 0.025, their
+// conversion 0.05, the labels' range 0.075.
+void ConversionAborts()
+{
+  vtkNew<vtkDoubleArray> gray;
+  vtkNew<vtkUnsignedCharArray> labels;
+  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+  Renderer r;
+  r.Show(v.Image, 100, 200);
+  r.Mapper->SetNumberOfThreads(1);
+  vtkNew<vtkImageData> full, cut, resumed;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, full) == 1, "double gray values render");
+  avol::vtktest::FrameEvents log(r.Mapper);
+  v.Image->Modified();
+  log.Abort = true;
+  log.AbortFrom = 0.03;
+  const int builds = r.Mapper->GetNumberOfDataBuilds();
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut) == 0 && log.Progress.size() == 2 &&
+      std::fabs(log.Progress[0] - 0.025) < 1e-12 && std::fabs(log.Progress[1] - 0.05) < 1e-12 &&
+      r.Errors->Errors == 0 && cut->GetNumberOfPoints() == 0,
+    "a frame aborted in the conversion returns 0, no error (%zu events, the last %g)", log.Progress.size(),
+    log.Progress.empty() ? -1.0 : log.Progress.back());
+  log.Clear();
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, resumed) == 1 && log.Progress.size() >= 3 &&
+      std::fabs(log.Progress[1] - 0.05) < 1e-12 && r.Mapper->GetNumberOfDataBuilds() == builds + 1 &&
+      ImageBytes(resumed) == ImageBytes(full),
+    "the next frame converts again, rebuilds and renders the same image");
+  std::printf("%-48s aborted at %s, then the same image\n", "a conversion of double gray values", "0.05");
+}
 } // namespace
 
 int TestAttributedVolumeMapperStability(int, char*[])
 {
   OtherLayout<float, unsigned short>("float gray, unsigned short labels");
   OtherLayout<double, int>("double gray, int labels");
+  AllNaN();
+  ConversionAborts();
 
   FullRange<vtkUnsignedCharArray>("unsigned char");
   FullRange<vtkSignedCharArray>("signed char");
