@@ -46,11 +46,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <system_error>
+#include <thread>
 #include <type_traits>
 #include <new>
 #include <vector>
@@ -1630,6 +1634,57 @@ avol::Parallelism FrameThreads(int numberOfThreads, std::function<bool(double)> 
       std::rethrow_exception(failure);
     }
   };
+  if (parallel.Workers > 1 && std::strcmp(vtkSMPTools::GetBackend(), "STDThread") == 0)
+  {
+    // VTK's STDThread backend runs every work item on its pool while the calling thread only
+    // waits: the jobs that report are started from a helper thread, and the calling thread,
+    // which the observers expect their events on, reports (and is asked to stop) meanwhile.
+    parallel.RunPolling = [run = parallel.Run](int count, const std::function<void(int)>& task,
+                            const std::function<void()>& poll) {
+      std::mutex m;
+      std::condition_variable changed;
+      bool finished = false;
+      std::exception_ptr failure;
+      std::thread helper;
+      try
+      {
+        helper = std::thread([&] {
+          try
+          {
+            run(count, task);
+          }
+          catch (...)
+          {
+            failure = std::current_exception();
+          }
+          const std::lock_guard<std::mutex> lock(m);
+          finished = true;
+          changed.notify_one();
+        });
+      }
+      catch (const std::system_error&)
+      {
+        run(count, task); // no thread to be had: the tasks run here, reported when done
+        poll();
+        return;
+      }
+      std::unique_lock<std::mutex> lock(m);
+      while (!finished)
+      {
+        changed.wait_for(lock, std::chrono::milliseconds(20));
+        lock.unlock();
+        poll();
+        lock.lock();
+      }
+      lock.unlock();
+      helper.join();
+      poll();
+      if (failure)
+      {
+        std::rethrow_exception(failure);
+      }
+    };
+  }
   return parallel;
 }
 

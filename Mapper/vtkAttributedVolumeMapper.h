@@ -59,9 +59,9 @@
  * stop at SetAbortExecute (not at the window's abort, which would drop the rebuild at every
  * interactive frame); the next frame then goes on from the step that was stopped: it reads all
  * the changed arrays again, or scans again, or (stopped in the gray ranges) keeps the scan. The
- * rebuild reports from the calling thread
- * while vtkSMPTools' workers go on (with VTK's STDThread backend, whose calling thread only
- * waits, it reports only with one thread): ProgressEvent observers must not render.
+ * rebuild reports from the calling thread while vtkSMPTools' workers go on (with VTK's
+ * STDThread backend, whose calling thread only waits, its work is started from a helper thread
+ * and the calling thread reports meanwhile): ProgressEvent observers must not render.
  *
  * @sa vtkAttributedObjectTable vtkAnalyticPhantomSource
  */

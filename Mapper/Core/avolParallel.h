@@ -25,6 +25,11 @@ struct Parallelism
   /// Runs task(0), ..., task(count - 1) in any order, on any threads, and returns when all
   /// are done. Empty: in order, on this thread.
   std::function<void(int count, const std::function<void(int)>& task)> Run;
+  /// Optional, for threads whose caller only waits for them (VTK's STDThread backend): as Run,
+  /// calling poll() on the calling thread every few milliseconds while the tasks run and once
+  /// after they are all done. ForReporting reports from there; without it, from the calling
+  /// thread after each task it ran itself.
+  std::function<void(int count, const std::function<void(int)>& task, const std::function<void()>& poll)> RunPolling;
   /// How many pieces to cut a divisible job into (at least 1).
   int Workers = 1;
   /// The long preparations (a change of the data) report to it, on the thread that started
@@ -77,9 +82,31 @@ struct Parallelism
       this->For(count, task);
       return true;
     }
-    const std::thread::id caller = std::this_thread::get_id();
     std::atomic<int> done(0);
     std::atomic<bool> stopped(false);
+    if (this->RunPolling && this->Run && count > 1)
+    {
+      int reported = 0;
+      this->RunPolling(
+        count,
+        [&](int i) {
+          if (!stopped.load())
+          {
+            task(i);
+            ++done;
+          }
+        },
+        [&] {
+          const int finished = done.load();
+          if (finished > reported && !stopped.load())
+          {
+            reported = finished;
+            stopped = !this->Progress(double(finished) / count);
+          }
+        });
+      return !stopped.load();
+    }
+    const std::thread::id caller = std::this_thread::get_id();
     this->For(count, [&](int i) {
       if (stopped.load())
       {

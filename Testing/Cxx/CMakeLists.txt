@@ -19,3 +19,20 @@ if (avol_tests)
   find_package(OpenGL REQUIRED)
   target_link_libraries(vtkAttributedVolumeCxxTests PRIVATE avolcore OpenGL::GL)
 endif ()
+
+# The stability test again on VTK's other SMP backends, chosen at run time (it fails if the one
+# asked for is not the one in use): bit-identical images, and the progress and abort of the
+# rebuild after a change of the data, whose calling thread only waits on STDThread.
+if (TARGET vtkAttributedVolumeCxxTests)
+  foreach (backend IN ITEMS STDThread Sequential)
+    set(name "AttributedVolume::AttributedVolumeCxx-TestAttributedVolumeMapperStability-${backend}")
+    add_test(NAME "${name}"
+      COMMAND vtkAttributedVolumeCxxTests TestAttributedVolumeMapperStability
+        -D "${CMAKE_BINARY_DIR}/Testing/Data" -T "${CMAKE_BINARY_DIR}/Testing/Temporary"
+      WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+    set_tests_properties("${name}" PROPERTIES
+      ENVIRONMENT "VTK_SMP_BACKEND_IN_USE=${backend}"
+      FAIL_REGULAR_EXPRESSION "(\n|^)ERROR: ;ERR\\|;instance(s)? still around"
+      LABELS "AttributedVolume::AttributedVolume;vtkAttributedVolume")
+  endforeach ()
+endif ()

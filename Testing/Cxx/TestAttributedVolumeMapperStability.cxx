@@ -46,6 +46,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <initializer_list>
@@ -418,6 +419,14 @@ void ConversionAborts()
 
 int TestAttributedVolumeMapperStability(int, char*[])
 {
+  // The SMP backend asked for at run time (the test is registered once per backend) is the one
+  // in use: VTK falls back to its default for one it was not built with.
+  if (const char* asked = std::getenv("VTK_SMP_BACKEND_IN_USE"))
+  {
+    EXPECT(std::strcmp(vtkSMPTools::GetBackend(), asked) == 0, "the SMP backend is %s, not %s",
+      vtkSMPTools::GetBackend(), asked);
+  }
+  std::printf("%-48s %s\n", "SMP backend", vtkSMPTools::GetBackend());
   OtherLayout<float, unsigned short>("float gray, unsigned short labels");
   OtherLayout<double, int>("double gray, int labels");
   AllNaN();
@@ -1134,9 +1143,8 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // its progress (below 0.5; the arrays up to 0.1; the rays then report from 0.5 on) within
     // the same StartEvent and EndEvent. An abort there stops the rebuild: 0, an empty output,
     // no error; the next frame goes on and renders the image. The rebuild's reports come from
-    // the calling thread, after its pieces: a backend whose calling thread only waits for its
-    // workers (VTK's STDThread) makes none with two threads.
-    const bool callerWorks = std::strcmp(vtkSMPTools::GetBackend(), "STDThread") != 0;
+    // the calling thread, after its pieces, also with a backend whose calling thread only waits
+    // for its workers (VTK's STDThread: it reports while they run).
     auto reportsBelow = [&log](double limit) {
       return long(std::count_if(log.Progress.begin(), log.Progress.end(), [limit](double f) { return f < limit; }));
     };
@@ -1147,7 +1155,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, rebuilt) == 1, "the frame after a data change renders");
     const long rebuilding = reportsBelow(0.5);
     // (the first report comes before the scan is counted as a build: from the arrays)
-    EXPECT(log.Rising(3) && (!callerWorks || (reportsBelow(0.1 + 1e-12) >= 1 && log.BuildsAt[0] == builds)) &&
+    EXPECT(log.Rising(3) && reportsBelow(0.1 + 1e-12) >= 1 && log.BuildsAt[0] == builds &&
         long(log.Progress.size()) > rebuilding,
       "the rebuild reports the first half of the progress, the arrays first (%ld of %zu events)", rebuilding,
       log.Progress.size());
@@ -1159,18 +1167,15 @@ int TestAttributedVolumeMapperStability(int, char*[])
     log.Clear();
     log.Abort = true;
     vtkNew<vtkImageData> cut, resumed;
-    if (!callerWorks)
-      r.Mapper->SetNumberOfThreads(1);
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0, "a frame aborted in its rebuild returns 0");
     EXPECT(log.Progress.size() == 1 && log.Progress[0] <= 0.1 && log.BuildsAt[0] == builds + 1 &&
         cut->GetNumberOfPoints() == 0,
       "it stops at the rebuild's first report, in the arrays, the output empty (%zu events)", log.Progress.size());
     EXPECT(log.Starts == 1 && log.Ends == 1 && r.Errors->Errors == errors, "its events paired, no error");
     EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 1, "nothing was built");
-    r.Mapper->SetNumberOfThreads(0);
     log.Clear();
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
-        r.Mapper->GetNumberOfDataBuilds() == builds + 2 && (!callerWorks || reportsBelow(0.1 + 1e-12) >= 1),
+        r.Mapper->GetNumberOfDataBuilds() == builds + 2 && reportsBelow(0.1 + 1e-12) >= 1,
       "the next frame reads the arrays again, rebuilds and renders");
     EXPECT(bytesOf(resumed) == bytesOf(full), "the image after an aborted rebuild is the same");
     // With one thread every piece reports; each array here is one piece (below 2^21 values).
