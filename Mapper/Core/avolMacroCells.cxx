@@ -67,12 +67,62 @@ struct RangeSummary
   }
 };
 
+/// The summaries of the spans [c Size - 1, c Size + Size + 1] (VoxelSpan) of cells c = 0..count-1
+/// along `lanes` lines of `length` items each, lane by lane: out[c * lanes + lane], from
+/// `add(summary, item, lane)`. Span c is the group [c Size - 1, c Size + Size - 2] and the first
+/// three items of group c + 1 (clipped to the line), whose summary also starts group c + 1's:
+/// every item is added once and each span takes one merge (the spans overlap by three items:
+/// adding each span's own read them (Size + 3) / Size times, 1.75 for 4). `heads`: scratch of
+/// `lanes` summaries. The items of a group are taken for all lanes in turn.
+template <class Summary, class Add>
+void SummarizeSpans(int count, int length, std::size_t lanes, Summary* out, std::vector<Summary>& heads, Add&& add)
+{
+  static_assert(MacroCells::Size >= 3, "a span's overlap lies in the next group");
+  constexpr int S = MacroCells::Size;
+  const int last = length - 1;
+  heads.assign(lanes, Summary()); // group c's first three items, [c S - 1, c S + 1] (clipped)
+  for (int i = 0; i <= std::min(1, last); ++i)
+  {
+    for (std::size_t l = 0; l < lanes; ++l)
+    {
+      add(heads[l], i, l);
+    }
+  }
+  for (int c = 0; c < count; ++c)
+  {
+    Summary* group = out + std::size_t(c) * lanes;
+    for (std::size_t l = 0; l < lanes; ++l)
+    {
+      group[l] = heads[l];
+      heads[l] = Summary();
+    }
+    for (int i = c * S + 2; i <= std::min(c * S + S - 2, last); ++i) // the rest of group c
+    {
+      for (std::size_t l = 0; l < lanes; ++l)
+      {
+        add(group[l], i, l);
+      }
+    }
+    for (int i = c * S + S - 1; i <= std::min(c * S + S + 1, last); ++i) // group c + 1's first three
+    {
+      for (std::size_t l = 0; l < lanes; ++l)
+      {
+        add(heads[l], i, l);
+      }
+    }
+    for (std::size_t l = 0; l < lanes; ++l)
+    {
+      group[l].Merge(heads[l]);
+    }
+  }
+}
+
 /// Summarizes, for the cells of slabs [cz0, cz1) (`cells`: theirs, from slab cz0 on), the voxels
 /// any of their samples can touch (VoxelSpan along each axis). The spans of neighbouring cells
 /// overlap (Size + 3 voxels each), so the reduction is separable: along x per voxel row, then
-/// along y per slice, then each slice is merged into the cells whose z span holds it. Every
-/// voxel is read once per cell span along x only (about (Size + 3) / Size times) instead of
-/// (Size + 3)^3 / Size^3 times; slabs summarized apart read the 3 slices between them twice.
+/// along y per slice (SummarizeSpans, each voxel and each row's summary taken once), then each
+/// slice is merged into the cells whose z span holds it. Slabs summarized apart read the 3
+/// slices between them twice.
 template <class Summary, class T>
 void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], const int cdims[3], int cz0, int cz1,
   std::vector<Summary>& cells)
@@ -84,7 +134,7 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
     return;
   }
   cells.assign(cx * cy * std::size_t(cz1 - cz0), Summary());
-  std::vector<Summary> rows(std::size_t(dims[1]) * cx), slice(cy * cx);
+  std::vector<Summary> rows(std::size_t(dims[1]) * cx), slice(cy * cx), heads;
   int zLo, zHi, unused;
   VoxelSpan(cz0, dims[2], zLo, unused);
   VoxelSpan(cz1 - 1, dims[2], unused, zHi);
@@ -93,32 +143,12 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
     for (int y = 0; y < dims[1]; ++y)
     {
       const T* row = data + z * inc[2] + y * inc[1];
-      for (int c = 0; c < cdims[0]; ++c)
-      {
-        int x0, x1;
-        VoxelSpan(c, dims[0], x0, x1);
-        Summary s;
-        for (int x = x0; x <= x1; ++x)
-        {
-          s.Add(row[x * inc[0]]);
-        }
-        rows[std::size_t(y) * cx + std::size_t(c)] = s;
-      }
+      const index_t step = inc[0];
+      SummarizeSpans(cdims[0], dims[0], 1, rows.data() + std::size_t(y) * cx, heads,
+        [row, step](Summary& s, int x, std::size_t) { s.Add(row[x * step]); });
     }
-    for (int c = 0; c < cdims[1]; ++c)
-    {
-      int y0, y1;
-      VoxelSpan(c, dims[1], y0, y1);
-      for (std::size_t i = 0; i < cx; ++i)
-      {
-        Summary s;
-        for (int y = y0; y <= y1; ++y)
-        {
-          s.Merge(rows[std::size_t(y) * cx + i]);
-        }
-        slice[std::size_t(c) * cx + i] = s;
-      }
-    }
+    SummarizeSpans(cdims[1], dims[1], cx, slice.data(), heads,
+      [&rows, cx](Summary& s, int y, std::size_t i) { s.Merge(rows[std::size_t(y) * cx + i]); });
     // The cells whose span [c Size - 1, c Size + Size + 1] holds slice z (from one at or below
     // the first of them).
     const int first = std::max(std::max(z - MacroCells::Size - 1, 0) / MacroCells::Size, cz0);

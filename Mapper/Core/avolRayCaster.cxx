@@ -77,9 +77,12 @@ double UsableWidth(double width)
 /// (8 + 0.1 %)-th lowest minimum and highest maximum, at most an eighth in (an isolated spike,
 /// e.g. a no-data marker, lies in at most 8 blocks). range[o] = { lo, hi }, left as it is for an
 /// object without finite values. Neither another object's values nor its label change it.
+/// `cells` (built from these labels) spare the labels of a block whose macro-cell has one label
+/// (their spans hold the block): its voxels are that label's object's, or no object's of v.
 template <class G, class L>
-bool ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vector<std::uint16_t>& lut,
-  const std::vector<int>& volume, int v, std::vector<std::array<double, 2>>& range, const Parallelism& par)
+bool ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const MacroCells& cells,
+  const std::vector<std::uint16_t>& lut, const std::vector<int>& volume, int v,
+  std::vector<std::array<double, 2>>& range, const Parallelism& par)
 {
   constexpr int B = 4;
   const G* gray = static_cast<const G*>(gv.Data);
@@ -103,10 +106,44 @@ bool ObjectGrayRanges(const VolumeView& gv, const LabelView& lv, const std::vect
     };
     Entry block[B * B * B];
     const int end = int(Parallelism::Begin(piece + 1, pieces, slabs)) * B;
+    const int* cd = cells.CellDims();
     for (int bz = int(Parallelism::Begin(piece, pieces, slabs)) * B; bz < end; bz += B)
       for (int by = 0; by < d[1]; by += B)
         for (int bx = 0; bx < d[0]; bx += B)
         {
+          const int cell[3] = { bx / B, by / B, bz / B };
+          const std::uint32_t uniform = cell[0] < cd[0] && cell[1] < cd[1] && cell[2] < cd[2]
+            ? cells.UniformLabel(cells.Index(cell))
+            : MacroCells::Mixed;
+          if (uniform != MacroCells::Mixed)
+          {
+            const std::uint16_t o = std::size_t(uniform) < lut.size() ? lut[uniform] : 0;
+            if (o == 0 || volume[o] != v)
+            {
+              continue;
+            }
+            float blockLo = std::numeric_limits<float>::infinity(), blockHi = -blockLo;
+            for (int z = bz; z < std::min(bz + B, d[2]); ++z)
+              for (int y = by; y < std::min(by + B, d[1]); ++y)
+              {
+                const G* row = gray + y * gv.Inc[1] + z * gv.Inc[2];
+                for (int x = bx; x < std::min(bx + B, d[0]); ++x)
+                {
+                  const float g = float(row[x * gv.Inc[0]]);
+                  if (std::isfinite(g))
+                  {
+                    blockLo = std::min(blockLo, g);
+                    blockHi = std::max(blockHi, g);
+                  }
+                }
+              }
+            if (blockLo <= blockHi)
+            {
+              lo[o].push_back(blockLo);
+              hi[o].push_back(blockHi);
+            }
+            continue;
+          }
           int n = 0;
           for (int z = bz; z < std::min(bz + B, d[2]); ++z)
             for (int y = by; y < std::min(by + B, d[1]); ++y)
@@ -427,7 +464,8 @@ std::string RayCaster::Prepare(const Frame& frame)
         const Parallelism part = ranges.Part(double(v) / frame.NumberOfVolumes, double(v + 1) / frame.NumberOfVolumes);
         const bool complete = DispatchScalar(frame.Gray[v].Type, [&](auto g) {
           return DispatchLabel(lv.Type, [&](auto l) {
-            return ObjectGrayRanges<decltype(g), decltype(l)>(frame.Gray[v], lv, this->Lut, volumeOf, v, this->OwnRanges, part);
+            return ObjectGrayRanges<decltype(g), decltype(l)>(
+              frame.Gray[v], lv, this->Cells, this->Lut, volumeOf, v, this->OwnRanges, part);
           });
         });
         if (!complete)

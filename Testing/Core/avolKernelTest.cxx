@@ -964,6 +964,94 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
   }
 }
 
+// Every cell's label signature, uniform label and gray range against a direct scan of the
+// voxels its samples can touch ([4c - 1, 4c + 5] per axis, clipped): float gray values with NaN
+// (ignored) and +-inf (kept), signed 16-bit labels in runs and scattered, on grids of every
+// size modulo 4 down to one voxel along an axis, with contiguous rows and with every other
+// element (x increment 2), in one slab and cut into several (the scan's pieces).
+TEST(MacroCells, SignaturesAndGrayRangesEqualABruteForceScan)
+{
+  const int grids[][3] = { { 1, 1, 1 }, { 1, 5, 9 }, { 2, 2, 2 }, { 3, 7, 1 }, { 13, 6, 10 }, { 17, 9, 35 },
+    { 40, 3, 21 } };
+  std::mt19937 rng(20261218);
+  for (const auto& dims : grids)
+    for (const int stride : { 1, 2 })
+      for (const int workers : { 1, 3 })
+      {
+        SCOPED_TRACE(std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
+          " x increment " + std::to_string(stride) + ", " + std::to_string(workers) + " pieces");
+        const std::size_t n = std::size_t(dims[0]) * dims[1] * dims[2];
+        std::vector<float> gray(n * stride, -7.f);          // (the other elements: never read)
+        std::vector<std::int16_t> labels(n * stride, 999); // (idem; 999 is no label below)
+        std::int16_t run = 0;
+        for (std::size_t v = 0; v < n; ++v)
+        {
+          const unsigned r = rng() % 100;
+          gray[v * stride] = r < 3 ? std::numeric_limits<float>::quiet_NaN()
+                                   : (r < 5 ? (r == 3 ? 1.f : -1.f) * std::numeric_limits<float>::infinity()
+                                            : float(int(rng() % 2001) - 1000) * 0.25f);
+          run = rng() % 8 == 0 ? std::int16_t(int(rng() % 9) - 4) : run;
+          labels[v * stride] = rng() % 50 == 0 ? std::int16_t(int(rng() % 300) - 150) : run;
+        }
+        LabelView lv;
+        VolumeView gv;
+        lv.Data = labels.data();
+        lv.Type = LabelType::Int16;
+        lv.Range[0] = -150;
+        lv.Range[1] = 149;
+        gv.Data = gray.data();
+        gv.Type = ScalarType::Float32;
+        for (int a = 0; a < 3; ++a)
+          lv.Dims[a] = gv.Dims[a] = dims[a];
+        lv.Inc[0] = gv.Inc[0] = stride;
+        lv.Inc[1] = gv.Inc[1] = index_t(stride) * dims[0];
+        lv.Inc[2] = gv.Inc[2] = index_t(stride) * dims[0] * dims[1];
+        Parallelism par;
+        par.Workers = workers;
+        MacroCells cells;
+        ASSERT_TRUE(cells.Build(lv, &gv, 1, par));
+        const int* cd = cells.CellDims();
+        int wrong = 0;
+        for (int cz = 0; cz < cd[2]; ++cz)
+          for (int cy = 0; cy < cd[1]; ++cy)
+            for (int cx = 0; cx < cd[0]; ++cx)
+            {
+              const int c[3] = { cx, cy, cz };
+              int lo[3], hi[3];
+              for (int a = 0; a < 3; ++a)
+              {
+                lo[a] = std::max(4 * c[a] - 1, 0);
+                hi[a] = std::min(4 * c[a] + 5, dims[a] - 1);
+              }
+              float gmin = std::numeric_limits<float>::infinity(), gmax = -gmin;
+              std::uint64_t signature = 0;
+              std::set<int> present;
+              for (int z = lo[2]; z <= hi[2]; ++z)
+                for (int y = lo[1]; y <= hi[1]; ++y)
+                  for (int x = lo[0]; x <= hi[0]; ++x)
+                  {
+                    const std::size_t v = (std::size_t(z) * dims[1] + y) * dims[0] + x;
+                    const float g = gray[v * stride];
+                    if (g == g)
+                    {
+                      gmin = std::min(gmin, g);
+                      gmax = std::max(gmax, g);
+                    }
+                    signature |= std::uint64_t(1) << LabelBit(labels[v * stride]);
+                    present.insert(labels[v * stride]);
+                  }
+              const std::size_t i = cells.Index(c);
+              float clo, chi;
+              cells.GrayRange(i, 0, clo, chi);
+              const std::uint32_t uniform =
+                present.size() == 1 ? std::uint32_t(*present.begin() - lv.Range[0]) : MacroCells::Mixed;
+              wrong += cells.LabelSignature(i) != signature || cells.UniformLabel(i) != uniform ||
+                !(clo == gmin) || !(chi == gmax);
+            }
+        EXPECT_EQ(wrong, 0);
+      }
+}
+
 // The leaps are the exact chessboard distance (in cells, capped at MaxLeap) to the nearest
 // active cell, also for few active cells far apart, on thin grids (one cell along an axis),
 // and beyond the cap (a grid of more than 255 cells along x). Active cells are made by a

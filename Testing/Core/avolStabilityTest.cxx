@@ -2273,6 +2273,76 @@ void ExpectSamePreparation(const RayCaster& a, const RayCaster& b, const Image& 
     << "the objects' own gray ranges differ";
 }
 
+/// The objects' own gray ranges (RayCaster::OwnRanges) against their definition (the caster's
+/// ObjectGrayRanges), computed directly: per aligned block of 4^3 voxels the least and the
+/// greatest finite value of each object's voxels in its classification volume, and of those
+/// the k-th lowest minimum and highest maximum, k = min(8 + m / 1000, m / 8) of m blocks; NaN
+/// for an object with none, and for manual and colour objects.
+void ExpectOwnRangesOfTheirDefinition(const RayCaster& rc, const Frame& f, const Data& d)
+{
+  ASSERT_EQ(d.LabelKind, LabelType::UInt8);
+  const std::size_t objects = f.Objects.size() + 1;
+  std::vector<int> objectOf(256, 0); // label -> object index (the table's last of that label)
+  for (std::size_t o = 0; o < f.Objects.size(); ++o)
+    if (f.Objects[o].Label >= 0 && f.Objects[o].Label < 256)
+      objectOf[std::size_t(f.Objects[o].Label)] = int(o + 1);
+  std::vector<std::vector<float>> lows(objects), highs(objects);
+  const int* n = d.Dims;
+  for (int v = 0; v < f.NumberOfVolumes; ++v)
+  {
+    const VolumeView& g = f.Gray[v];
+    auto gray = [&g](std::size_t i) {
+      return g.Type == ScalarType::UInt8 ? float(static_cast<const std::uint8_t*>(g.Data)[i])
+                                         : static_cast<const float*>(g.Data)[i];
+    };
+    for (int bz = 0; bz < n[2]; bz += 4)
+      for (int by = 0; by < n[1]; by += 4)
+        for (int bx = 0; bx < n[0]; bx += 4)
+        {
+          std::vector<std::array<float, 2>> extremes(objects, { std::numeric_limits<float>::infinity(),
+                                                                -std::numeric_limits<float>::infinity() });
+          for (int z = bz; z < std::min(bz + 4, n[2]); ++z)
+            for (int y = by; y < std::min(by + 4, n[1]); ++y)
+              for (int x = bx; x < std::min(bx + 4, n[0]); ++x)
+              {
+                const std::size_t i = d.Index(x, y, z);
+                const int o = objectOf[d.Labels[i]];
+                const ObjectDesc* desc = o ? &f.Objects[std::size_t(o - 1)] : nullptr;
+                const float value = gray(i);
+                if (desc && !desc->Manual && !desc->ColorClass && desc->Volume == v && std::isfinite(value))
+                {
+                  extremes[std::size_t(o)][0] = std::min(extremes[std::size_t(o)][0], value);
+                  extremes[std::size_t(o)][1] = std::max(extremes[std::size_t(o)][1], value);
+                }
+              }
+          for (std::size_t o = 1; o < objects; ++o)
+            if (extremes[o][0] <= extremes[o][1])
+            {
+              lows[o].push_back(extremes[o][0]);
+              highs[o].push_back(extremes[o][1]);
+            }
+        }
+  }
+  ASSERT_EQ(rc.OwnRanges.size(), objects);
+  int wrong = 0;
+  for (std::size_t o = 1; o < objects; ++o)
+  {
+    std::array<double, 2> expected = { std::nan(""), std::nan("") };
+    const std::size_t m = lows[o].size();
+    if (m)
+    {
+      const std::size_t k = std::min(8 + m / 1000, m / 8);
+      std::sort(lows[o].begin(), lows[o].end());
+      std::sort(highs[o].begin(), highs[o].end(), std::greater<float>());
+      expected = { double(lows[o][k]), double(highs[o][k]) };
+    }
+    const std::array<double, 2>& got = rc.OwnRanges[o];
+    wrong += !(got[0] == expected[0] || (std::isnan(got[0]) && std::isnan(expected[0]))) ||
+      !(got[1] == expected[1] || (std::isnan(got[1]) && std::isnan(expected[1])));
+  }
+  EXPECT_EQ(wrong, 0) << "objects whose own gray range is not its definition's";
+}
+
 TEST(Randomized, PreparationIsTheSameForAnyDivision)
 {
   // Prepare divides the macro-cells' scan of the data, their activation, the objects' gray
@@ -2281,7 +2351,8 @@ TEST(Randomized, PreparationIsTheSameForAnyDivision)
   // slabs of cells than pieces), and one of 150^3 voxels
   // whose 6859 active boxes are projected in pieces: the casters prepared serially and in 2,
   // 3 and 7 pieces (tasks on threads, in reverse order) build the same and render the same
-  // image, also after a change of the table.
+  // image, also after a change of the table; the objects' own gray ranges are their
+  // definition's.
   const int iterations = StressIterations(12);
   std::mt19937_64 rng(1618);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -2332,6 +2403,7 @@ TEST(Randomized, PreparationIsTheSameForAnyDivision)
     SCOPED_TRACE("scene " + std::to_string(iter));
     RayCaster serial;
     Image reference = PrepareAndCast(serial, f);
+    ExpectOwnRangesOfTheirDefinition(serial, f, d);
     boxes = std::max(boxes, serial.Cells.ActiveBoxes().size());
     for (int workers : { 2, 3, 7 })
     {
