@@ -117,6 +117,34 @@ void SummarizeSpans(int count, int length, std::size_t lanes, Summary* out, std:
   }
 }
 
+/// SummarizeSpans along one row of voxels (x increment `step`), its summaries held in registers.
+template <class Summary, class T>
+void SummarizeRow(const T* row, index_t step, int length, int count, Summary* out)
+{
+  constexpr int S = MacroCells::Size;
+  const int last = length - 1;
+  Summary head;
+  for (int x = 0; x <= std::min(1, last); ++x)
+  {
+    head.Add(row[x * step]);
+  }
+  for (int c = 0; c < count; ++c)
+  {
+    Summary group = head, next;
+    for (int x = c * S + 2; x <= std::min(c * S + S - 2, last); ++x)
+    {
+      group.Add(row[x * step]);
+    }
+    for (int x = c * S + S - 1; x <= std::min(c * S + S + 1, last); ++x)
+    {
+      next.Add(row[x * step]);
+    }
+    group.Merge(next);
+    out[c] = group;
+    head = next;
+  }
+}
+
 /// Summarizes, for the cells of slabs [cz0, cz1) (`cells`: theirs, from slab cz0 on), the voxels
 /// any of their samples can touch (VoxelSpan along each axis). The spans of neighbouring cells
 /// overlap (Size + 3 voxels each), so the reduction is separable: along x per voxel row, then
@@ -142,10 +170,7 @@ void SummarizeCells(const T* data, const index_t inc[3], const int dims[3], cons
   {
     for (int y = 0; y < dims[1]; ++y)
     {
-      const T* row = data + z * inc[2] + y * inc[1];
-      const index_t step = inc[0];
-      SummarizeSpans(cdims[0], dims[0], 1, rows.data() + std::size_t(y) * cx, heads,
-        [row, step](Summary& s, int x, std::size_t) { s.Add(row[x * step]); });
+      SummarizeRow(data + z * inc[2] + y * inc[1], inc[0], dims[0], cdims[0], rows.data() + std::size_t(y) * cx);
     }
     SummarizeSpans(cdims[1], dims[1], cx, slice.data(), heads,
       [&rows, cx](Summary& s, int y, std::size_t i) { s.Merge(rows[std::size_t(y) * cx + i]); });
