@@ -128,7 +128,22 @@ void SummarizeRow(const T* row, index_t step, int length, int count, Summary* ou
   {
     head.Add(row[x * step]);
   }
-  for (int c = 0; c < count; ++c)
+  // The cells whose span lies inside the row, unrolled (the rule: all but the last one or two).
+  static_assert(S == 4, "the unrolled spans are of cells of 4");
+  const int inside = last >= S + 1 ? std::min(count, (last - S - 1) / S + 1) : 0;
+  for (int c = 0; c < inside; ++c)
+  {
+    const T* at = row + index_t(c * S + 2) * step;
+    Summary group = head, next;
+    group.Add(at[0]);
+    next.Add(at[step]);
+    next.Add(at[2 * step]);
+    next.Add(at[3 * step]);
+    group.Merge(next);
+    out[c] = group;
+    head = next;
+  }
+  for (int c = inside; c < count; ++c)
   {
     Summary group = head, next;
     for (int x = c * S + 2; x <= std::min(c * S + S - 2, last); ++x)

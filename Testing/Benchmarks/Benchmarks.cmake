@@ -54,6 +54,15 @@ add_test(NAME AttributedVolumeBenchmark-PerformanceSmoke
   COMMAND attributedvolume-performance-benchmark --smoke)
 set_tests_properties(AttributedVolumeBenchmark-PerformanceSmoke PROPERTIES LABELS "benchmark" TIMEOUT 180)
 
+# The core's rebuild after a change of the data (Testing/Benchmarks/RebuildBenchmark.cxx); no VTK.
+add_executable(attributedvolume-rebuild-benchmark RebuildBenchmark.cxx)
+target_link_libraries(attributedvolume-rebuild-benchmark PRIVATE avolcore)
+target_include_directories(attributedvolume-rebuild-benchmark PRIVATE
+  "${PROJECT_SOURCE_DIR}/Testing/Core" "${PROJECT_SOURCE_DIR}/Mapper/Core")
+target_compile_options(attributedvolume-rebuild-benchmark PRIVATE -Wall -Wextra)
+add_test(NAME AttributedVolumeBenchmark-RebuildSmoke COMMAND attributedvolume-rebuild-benchmark --smoke)
+set_tests_properties(AttributedVolumeBenchmark-RebuildSmoke PROPERTIES LABELS "benchmark" TIMEOUT 60)
+
 # Testing/Benchmarks/run-ab alternates two builds' --head-only runs; here one round of this build
 # against itself, headless and in a window, so the script and the modes stay working (skipped
 # without the head's data).
