@@ -405,7 +405,7 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->LutRange[0] = lv.Range[0];
     this->LutRange[1] = lv.Range[1];
   }
-  // A change of the data is the long part of a preparation (0.6 s on 512^3): the scan of the
+  // A change of the data is the long part of a preparation (0.4 s serial on 512^3): the scan of the
   // macro-cells reports as the first 60 % of it, the objects' gray ranges as the rest. Stopped
   // by the progress callback in the scan, it leaves the data to be scanned again by the next
   // Prepare; in the gray ranges, it keeps the scan, and the next Prepare makes the table's part
