@@ -177,6 +177,7 @@ avol::Parallelism ThreadsFor(vtkDataArray* a, const avol::Parallelism& threads)
   }
   avol::Parallelism serial = threads;
   serial.Run = nullptr;
+  serial.RunPolling = nullptr;
   return serial;
 }
 
@@ -1668,20 +1669,36 @@ avol::Parallelism FrameThreads(int numberOfThreads, std::function<bool(double)> 
         poll();
         return;
       }
+      // An exception from poll() (an observer's) ends the reports, not the wait: the tasks
+      // (the rest of which the stopped reports skip) hold references to this frame.
+      std::exception_ptr reporting;
+      auto report = [&] {
+        if (!reporting)
+        {
+          try
+          {
+            poll();
+          }
+          catch (...)
+          {
+            reporting = std::current_exception();
+          }
+        }
+      };
       std::unique_lock<std::mutex> lock(m);
       while (!finished)
       {
         changed.wait_for(lock, std::chrono::milliseconds(20));
         lock.unlock();
-        poll();
+        report();
         lock.lock();
       }
       lock.unlock();
       helper.join();
-      poll();
-      if (failure)
+      report();
+      if (failure || reporting)
       {
-        std::rethrow_exception(failure);
+        std::rethrow_exception(failure ? failure : reporting);
       }
     };
   }

@@ -128,7 +128,7 @@ void SummarizeRow(const T* row, index_t step, int length, int count, Summary* ou
   {
     head.Add(row[x * step]);
   }
-  // The cells whose span lies inside the row, unrolled (the rule: all but the last one or two).
+  // The cells whose span lies inside the row, unrolled (all but the last).
   static_assert(S == 4, "the unrolled spans are of cells of 4");
   const int inside = last >= S + 1 ? std::min(count, (last - S - 1) / S + 1) : 0;
   for (int c = 0; c < inside; ++c)

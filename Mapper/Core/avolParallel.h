@@ -27,14 +27,16 @@ struct Parallelism
   std::function<void(int count, const std::function<void(int)>& task)> Run;
   /// Optional, for threads whose caller only waits for them (VTK's STDThread backend): as Run,
   /// calling poll() on the calling thread every few milliseconds while the tasks run and once
-  /// after they are all done. ForReporting reports from there; without it, from the calling
-  /// thread after each task it ran itself.
+  /// after they are all done; an exception from poll() (from Progress) is rethrown once the
+  /// tasks have ended. ForReporting reports from there; without it, from the calling thread
+  /// after each task it ran itself.
   std::function<void(int count, const std::function<void(int)>& task, const std::function<void()>& poll)> RunPolling;
   /// How many pieces to cut a divisible job into (at least 1).
   int Workers = 1;
   /// The long preparations (a change of the data) report to it, on the thread that started
-  /// them, the fraction done (0..1] after each of their pieces; false stops them (Prepare
-  /// returns RayCaster::Aborted). Empty: no reports.
+  /// them, the fraction done (0..1] after each of their pieces (with RunPolling: every few
+  /// milliseconds and at the end); false stops them (Prepare returns RayCaster::Aborted).
+  /// Empty: no reports.
   std::function<bool(double fraction)> Progress;
 
   /// The pieces of a job over `size` items: at most Workers, at least one item each.
@@ -101,7 +103,15 @@ struct Parallelism
           if (finished > reported && !stopped.load())
           {
             reported = finished;
-            stopped = !this->Progress(double(finished) / count);
+            try
+            {
+              stopped = !this->Progress(double(finished) / count);
+            }
+            catch (...)
+            {
+              stopped = true; // the tasks not yet started are skipped; RunPolling rethrows it
+              throw;
+            }
           }
         });
       return !stopped.load();

@@ -389,7 +389,9 @@ std::string RayCaster::Prepare(const Frame& frame)
   const bool tableChanged = !this->TableValid ||
     !SameClassification(frame.Objects, this->ActivatedFor) || lv.Range[0] != this->LutRange[0] ||
     lv.Range[1] != this->LutRange[1];
-  const bool dataChanged = !this->DataValid || !SameGrid(lv.Dims, this->F.Labels.Dims);
+  // (The macro-cells' uniform labels are offsets from the label range's start.)
+  const bool dataChanged =
+    !this->DataValid || !SameGrid(lv.Dims, this->F.Labels.Dims) || lv.Range[0] != this->F.Labels.Range[0];
   this->F = frame;
   if (tableChanged || dataChanged)
   {

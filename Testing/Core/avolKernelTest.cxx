@@ -9,6 +9,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <thread>
+#include <stdexcept>
+#include <functional>
+#include <chrono>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -964,15 +969,103 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
   }
 }
 
+// ForReporting with RunPolling (threads whose caller only waits, as VTK's STDThread backend's):
+// the reports rise, come from the calling thread only, end at 1 exactly once; a false one
+// skips the tasks not yet started; an exception of the progress callback reaches the caller
+// after the tasks' threads have ended.
+TEST(Parallelism, ForReportingWithPollingReportsFromTheCallingThread)
+{
+  Parallelism par;
+  par.Workers = 2;
+  par.Run = [](int count, const std::function<void(int)>& task) {
+    std::atomic<int> next(0);
+    std::thread a([&] {
+      for (int t; (t = next++) < count;)
+        task(t);
+    });
+    std::thread b([&] {
+      for (int t; (t = next++) < count;)
+        task(t);
+    });
+    a.join();
+    b.join();
+  };
+  // As the mapper's: the tasks on a helper thread, the caller polling until they end.
+  par.RunPolling = [run = par.Run](int count, const std::function<void(int)>& task, const std::function<void()>& poll) {
+    std::atomic<bool> finished(false);
+    std::thread helper([&] {
+      run(count, task);
+      finished = true;
+    });
+    std::exception_ptr failure;
+    while (!finished.load())
+    {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      try
+      {
+        if (!failure)
+          poll();
+      }
+      catch (...)
+      {
+        failure = std::current_exception();
+      }
+    }
+    helper.join();
+    if (!failure)
+      poll();
+    if (failure)
+      std::rethrow_exception(failure);
+  };
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<double> reports;
+  bool elsewhere = false;
+  std::atomic<int> ran(0);
+  auto slowTask = [&ran](int) { // 40 of them: 0.1 s on two threads
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ++ran;
+  };
+  par.Progress = [&](double f) {
+    elsewhere |= std::this_thread::get_id() != caller;
+    reports.push_back(f);
+    return true;
+  };
+  EXPECT_TRUE(par.ForReporting(40, slowTask));
+  EXPECT_EQ(ran.load(), 40);
+  ASSERT_FALSE(reports.empty());
+  EXPECT_GE(reports.size(), 2u) << "reports while the tasks run, not only at the end";
+  EXPECT_FALSE(elsewhere);
+  EXPECT_EQ(reports.back(), 1.0);
+  EXPECT_EQ(std::count(reports.begin(), reports.end(), 1.0), 1);
+  EXPECT_TRUE(std::is_sorted(reports.begin(), reports.end()) &&
+    std::adjacent_find(reports.begin(), reports.end()) == reports.end());
+  // Stopped at the first report: the tasks not yet started are skipped.
+  ran = 0;
+  reports.clear();
+  par.Progress = [&](double f) {
+    reports.push_back(f);
+    return false;
+  };
+  EXPECT_FALSE(par.ForReporting(40, slowTask));
+  EXPECT_EQ(reports.size(), 1u);
+  EXPECT_LT(ran.load(), 40);
+  // A throwing callback: its exception comes out (no std::terminate), the tasks skipped.
+  ran = 0;
+  par.Progress = [](double) -> bool { throw std::runtime_error("observer"); };
+  EXPECT_THROW(par.ForReporting(40, slowTask), std::runtime_error);
+  EXPECT_LT(ran.load(), 40);
+}
+
 // Every cell's label signature, uniform label and gray range against a direct scan of the
 // voxels its samples can touch ([4c - 1, 4c + 5] per axis, clipped): float gray values with NaN
-// (ignored) and +-inf (kept), signed 16-bit labels in runs and scattered, on grids of every
-// size modulo 4 down to one voxel along an axis, with contiguous rows and with every other
+// (ignored) and +-inf (kept), signed 16-bit labels in runs and scattered, on grids of 1 to 13
+// voxels along each axis (and longer), with contiguous rows and with every other
 // element (x increment 2), in one slab and cut into several (the scan's pieces).
 TEST(MacroCells, SignaturesAndGrayRangesEqualABruteForceScan)
 {
-  const int grids[][3] = { { 1, 1, 1 }, { 1, 5, 9 }, { 2, 2, 2 }, { 3, 7, 1 }, { 13, 6, 10 }, { 17, 9, 35 },
-    { 40, 3, 21 } };
+  const int grids[][3] = { { 1, 1, 1 }, { 1, 5, 9 }, { 2, 2, 2 }, { 3, 7, 1 }, { 4, 8, 12 }, { 5, 10, 6 },
+    { 6, 11, 4 }, { 7, 12, 5 }, { 8, 4, 7 }, { 9, 6, 8 }, { 10, 9, 11 }, { 11, 12, 10 }, { 12, 7, 9 },
+    { 13, 6, 10 }, { 17, 9, 35 }, { 40, 3, 21 } };
   std::mt19937 rng(20261218);
   for (const auto& dims : grids)
     for (const int stride : { 1, 2 })

@@ -20,9 +20,9 @@ if (avol_tests)
   target_link_libraries(vtkAttributedVolumeCxxTests PRIVATE avolcore OpenGL::GL)
 endif ()
 
-# The stability test again on VTK's other SMP backends, chosen at run time (it fails if the one
-# asked for is not the one in use): bit-identical images, and the progress and abort of the
-# rebuild after a change of the data, whose calling thread only waits on STDThread.
+# The stability test again on VTK's other SMP backends, chosen at run time (skipped for one VTK
+# was built without): bit-identical images, and the progress and abort of the rebuild after a
+# change of the data, whose calling thread only waits on STDThread.
 if (TARGET vtkAttributedVolumeCxxTests)
   foreach (backend IN ITEMS STDThread Sequential)
     set(name "AttributedVolume::AttributedVolumeCxx-TestAttributedVolumeMapperStability-${backend}")
@@ -31,7 +31,7 @@ if (TARGET vtkAttributedVolumeCxxTests)
         -D "${CMAKE_BINARY_DIR}/Testing/Data" -T "${CMAKE_BINARY_DIR}/Testing/Temporary"
       WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
     set_tests_properties("${name}" PROPERTIES
-      ENVIRONMENT "VTK_SMP_BACKEND_IN_USE=${backend}"
+      ENVIRONMENT "VTK_SMP_BACKEND_IN_USE=${backend}" SKIP_RETURN_CODE 125
       FAIL_REGULAR_EXPRESSION "(\n|^)ERROR: ;ERR\\|;instance(s)? still around"
       LABELS "AttributedVolume::AttributedVolume;vtkAttributedVolume")
   endforeach ()

@@ -419,12 +419,15 @@ void ConversionAborts()
 
 int TestAttributedVolumeMapperStability(int, char*[])
 {
-  // The SMP backend asked for at run time (the test is registered once per backend) is the one
-  // in use: VTK falls back to its default for one it was not built with.
+  // The SMP backend asked for at run time (the test is registered once per backend): VTK falls
+  // back to its default for one it was not built with, and the test is skipped (125).
   if (const char* asked = std::getenv("VTK_SMP_BACKEND_IN_USE"))
   {
-    EXPECT(std::strcmp(vtkSMPTools::GetBackend(), asked) == 0, "the SMP backend is %s, not %s",
-      vtkSMPTools::GetBackend(), asked);
+    if (std::strcmp(vtkSMPTools::GetBackend(), asked) != 0)
+    {
+      std::printf("SKIPPED: VTK was built without the SMP backend %s (in use: %s)\n", asked, vtkSMPTools::GetBackend());
+      return 125;
+    }
   }
   std::printf("%-48s %s\n", "SMP backend", vtkSMPTools::GetBackend());
   OtherLayout<float, unsigned short>("float gray, unsigned short labels");
@@ -1143,8 +1146,8 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // its progress (below 0.5; the arrays up to 0.1; the rays then report from 0.5 on) within
     // the same StartEvent and EndEvent. An abort there stops the rebuild: 0, an empty output,
     // no error; the next frame goes on and renders the image. The rebuild's reports come from
-    // the calling thread, after its pieces, also with a backend whose calling thread only waits
-    // for its workers (VTK's STDThread: it reports while they run).
+    // the calling thread, after its pieces; with a backend whose calling thread only waits for
+    // its workers (VTK's STDThread), every 20 ms while they run and when they end.
     auto reportsBelow = [&log](double limit) {
       return long(std::count_if(log.Progress.begin(), log.Progress.end(), [limit](double f) { return f < limit; }));
     };
