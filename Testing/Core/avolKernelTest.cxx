@@ -862,6 +862,26 @@ void ByteViews(const std::vector<std::uint8_t>& labels, const std::vector<std::u
   lv.Inc[2] = gv.Inc[2] = index_t(dims[0]) * dims[1];
 }
 
+/// visit(c, lo, hi) for every macro-cell c of a grid of `cd` cells over `dims` voxels, with the
+/// voxels [lo, hi] (per axis) its samples can touch: [4c - 1, 4c + 5], clipped.
+template <class Visit>
+void ForEachCellSpan(const int cd[3], const int dims[3], Visit&& visit)
+{
+  for (int cz = 0; cz < cd[2]; ++cz)
+    for (int cy = 0; cy < cd[1]; ++cy)
+      for (int cx = 0; cx < cd[0]; ++cx)
+      {
+        const int c[3] = { cx, cy, cz };
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a)
+        {
+          lo[a] = std::max(4 * c[a] - 1, 0);
+          hi[a] = std::min(4 * c[a] + 5, dims[a] - 1);
+        }
+        visit(c, lo, hi);
+      }
+}
+
 TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
 {
   // Cells of 4^3 interpolation cells over a grid that is no multiple of 4: each cell's
@@ -908,17 +928,7 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
     ASSERT_EQ(cd[2], 11);
     std::vector<int> active;
     int uniformWrong = 0;
-    for (int cz = 0; cz < cd[2]; ++cz)
-      for (int cy = 0; cy < cd[1]; ++cy)
-        for (int cx = 0; cx < cd[0]; ++cx)
-        {
-          const int c[3] = { cx, cy, cz };
-          int lo[3], hi[3];
-          for (int a = 0; a < 3; ++a)
-          {
-            lo[a] = std::max(4 * c[a] - 1, 0);
-            hi[a] = std::min(4 * c[a] + 5, dims[a] - 1);
-          }
+    ForEachCellSpan(cd, dims, [&](const int c[3], const int lo[3], const int hi[3]) {
           float gmin = 1e9f, gmax = -1e9f;
           std::set<int> present;
           for (int z = lo[2]; z <= hi[2]; ++z)
@@ -942,7 +952,7 @@ TEST(MacroCells, SummariesAndLeapsEqualABruteForceScan)
             active.push_back(int(i));
           const std::uint32_t uniform = present.size() == 1 ? std::uint32_t(*present.begin()) : MacroCells::Mixed;
           uniformWrong += cells.UniformLabel(i) != uniform;
-        }
+        });
     EXPECT_EQ(uniformWrong, 0);
     int leapWrong = 0, uniformCells = 0, farthest = 0;
     for (int cz = 0; cz < cd[2]; ++cz)
@@ -1105,17 +1115,7 @@ TEST(MacroCells, SignaturesAndGrayRangesEqualABruteForceScan)
         ASSERT_TRUE(cells.Build(lv, &gv, 1, par));
         const int* cd = cells.CellDims();
         int wrong = 0;
-        for (int cz = 0; cz < cd[2]; ++cz)
-          for (int cy = 0; cy < cd[1]; ++cy)
-            for (int cx = 0; cx < cd[0]; ++cx)
-            {
-              const int c[3] = { cx, cy, cz };
-              int lo[3], hi[3];
-              for (int a = 0; a < 3; ++a)
-              {
-                lo[a] = std::max(4 * c[a] - 1, 0);
-                hi[a] = std::min(4 * c[a] + 5, dims[a] - 1);
-              }
+        ForEachCellSpan(cd, dims, [&](const int c[3], const int lo[3], const int hi[3]) {
               float gmin = std::numeric_limits<float>::infinity(), gmax = -gmin;
               std::uint64_t signature = 0;
               std::set<int> present;
@@ -1140,7 +1140,7 @@ TEST(MacroCells, SignaturesAndGrayRangesEqualABruteForceScan)
                 present.size() == 1 ? std::uint32_t(*present.begin() - lv.Range[0]) : MacroCells::Mixed;
               wrong += cells.LabelSignature(i) != signature || cells.UniformLabel(i) != uniform ||
                 !(clo == gmin) || !(chi == gmax);
-            }
+            });
         EXPECT_EQ(wrong, 0);
       }
 }
