@@ -156,6 +156,51 @@ struct ConvertWorker
   }
 };
 
+/// The distinct values of labels [begin, end), sorted, in `out` (as integers: the labels' range
+/// is checked to lie within a 32-bit integer first). A run of one label is taken once: label
+/// maps are mostly runs (the background's, an organ's), which leaves little to sort.
+struct DistinctWorker
+{
+  template <class A>
+  void operator()(A* a, vtkIdType begin, vtkIdType end, std::vector<std::int64_t>& out) const
+  {
+    out.clear();
+    for (const auto v : vtk::DataArrayValueRange<1>(a, begin, end))
+    {
+      const std::int64_t label = static_cast<std::int64_t>(v);
+      if (out.empty() || label != out.back())
+      {
+        out.push_back(label);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    out.shrink_to_fit();
+  }
+};
+
+/// Labels [begin, end) as their index among the sorted distinct values `ranks`, in out.
+struct RankWorker
+{
+  template <class A>
+  void operator()(A* a, vtkIdType begin, vtkIdType end, const std::vector<std::int64_t>& ranks, int* out) const
+  {
+    int* o = out + begin;
+    std::int64_t last = 0;
+    int rank = -1; // of `last`: runs of one label are common
+    for (const auto v : vtk::DataArrayValueRange<1>(a, begin, end))
+    {
+      const std::int64_t label = static_cast<std::int64_t>(v);
+      if (rank < 0 || label != last)
+      {
+        rank = int(std::lower_bound(ranks.begin(), ranks.end(), label) - ranks.begin());
+        last = label;
+      }
+      *o++ = rank;
+    }
+  }
+};
+
 /// vtkArrayDispatch's arrays, or any other through the vtkDataArray API.
 template <class Worker, class... Args>
 void DispatchArray(vtkDataArray* a, const Worker& worker, Args&&... args)
@@ -284,37 +329,61 @@ struct ArrayView
   /// A value (an object's bound) in the units of Read.
   double ToRead(double value) const { return (value - this->Offset) * this->Scale; }
 
-  /// Labels whose values span too much for a dense lookup table (or exceed a 32-bit integer)
-  /// become the index of their value among the distinct values of the map. False if there
-  /// are more than `maxDistinct` distinct values. (Serial, neither reported nor stopped: a sort
-  /// of all the labels, for maps of sparse label values only.)
-  bool Compact(std::size_t maxDistinct)
+  /// What Compact came to.
+  enum class Compaction
   {
-    const vtkIdType n = this->Source->GetNumberOfTuples();
-    std::vector<std::int64_t> values(static_cast<std::size_t>(n));
-    for (vtkIdType i = 0; i < n; ++i)
+    Done,
+    TooManyLabels, // more than maxDistinct distinct values
+    Stopped        // by the progress callback (the view is then to be forgotten)
+  };
+
+  /// Labels whose values span too much for a dense lookup table become the index of their
+  /// value among the distinct values of the map. Two passes in pieces on the frame's threads,
+  /// each half of the reports: each piece's distinct values (merged), then every label's rank.
+  Compaction Compact(std::size_t maxDistinct, const avol::Parallelism& threads)
+  {
+    vtkDataArray* source = this->Source;
+    const vtkIdType n = source->GetNumberOfTuples();
+    const avol::Parallelism own = ThreadsFor(source, threads);
+    const int pieces = own.FinePieces(n, ArrayGrain);
+    std::vector<std::vector<std::int64_t>> distinct(static_cast<std::size_t>(pieces));
+    if (!own.Part(0.0, 0.5).ForReporting(pieces, [&distinct, source, n, pieces](int k) {
+          DispatchArray(source, DistinctWorker(), vtkIdType(avol::Parallelism::Begin(k, pieces, n)),
+            vtkIdType(avol::Parallelism::Begin(k + 1, pieces, n)), distinct[std::size_t(k)]);
+        }))
     {
-      values[std::size_t(i)] = static_cast<std::int64_t>(this->Source->GetComponent(i, 0));
+      return Compaction::Stopped;
     }
-    std::vector<std::int64_t> ranks = values;
-    std::sort(ranks.begin(), ranks.end());
-    ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
-    if (ranks.size() > maxDistinct)
+    std::vector<std::int64_t> ranks;
+    for (std::vector<std::int64_t>& d : distinct)
     {
-      return false;
+      const std::size_t middle = ranks.size();
+      ranks.insert(ranks.end(), d.begin(), d.end());
+      std::inplace_merge(ranks.begin(), ranks.begin() + std::ptrdiff_t(middle), ranks.end());
+      ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+      std::vector<std::int64_t>().swap(d);
+      if (ranks.size() > maxDistinct)
+      {
+        return Compaction::TooManyLabels;
+      }
     }
-    this->Converted.TakeReference(vtkDataArray::CreateDataArray(VTK_INT));
-    this->Converted->SetNumberOfTuples(n);
-    int* out = static_cast<int*>(this->Converted->GetVoidPointer(0));
-    for (vtkIdType i = 0; i < n; ++i)
+    vtkSmartPointer<vtkIntArray> copy = vtkSmartPointer<vtkIntArray>::New();
+    copy->SetNumberOfTuples(n);
+    int* out = copy->GetPointer(0);
+    const std::vector<std::int64_t>& table = ranks;
+    double unused[2];
+    if (!InPieces(n, own.Part(0.5, 1.0), unused, [&table, source, out](vtkIdType begin, vtkIdType end, double*) {
+          DispatchArray(source, RankWorker(), begin, end, table, out);
+        }))
     {
-      out[i] = int(std::lower_bound(ranks.begin(), ranks.end(), values[std::size_t(i)]) - ranks.begin());
+      return Compaction::Stopped;
     }
+    this->Converted = copy;
     this->ReadRange[0] = 0;
     this->ReadRange[1] = double(ranks.size()) - 1;
     this->Ranks = std::move(ranks);
     this->Read = this->Converted;
-    return true;
+    return Compaction::Done;
   }
 
   /// The value the core sees for a label (any integer, negative too); false if the label does
@@ -1097,10 +1166,15 @@ std::string FrameBuilder::Arrays(
     if (r[1] - r[0] > double(1 << 24))
     {
       // A dense lookup table would be too large: the labels' ranks among the distinct values.
-      if (!this->Impl.Labels.Compact(std::size_t(1) << 24))
+      switch (this->Impl.Labels.Compact(std::size_t(1) << 24, share.Part(0.5, 1.0)))
       {
-        this->Impl.Labels = ArrayView();
-        return "the label map holds more than 2^24 distinct labels";
+        case ArrayView::Compaction::Done:
+          break;
+        case ArrayView::Compaction::TooManyLabels:
+          this->Impl.Labels = ArrayView();
+          return "the label map holds more than 2^24 distinct labels";
+        case ArrayView::Compaction::Stopped:
+          return avol::RayCaster::Aborted;
       }
     }
     else if ((!InPlaceLabel(labels->GetDataType(), t) || !labels->HasStandardMemoryLayout()) &&

@@ -51,6 +51,7 @@
 #include <functional>
 #include <initializer_list>
 #include <limits>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -415,6 +416,97 @@ void ConversionAborts()
     "the next frame converts again, rebuilds and renders the same image");
   std::printf("%-48s aborted at %s, then the same image\n", "a conversion of double gray values", "0.05");
 }
+
+// Label values spanning more than 2^24 (a dense lookup would be too large) are read as their
+// ranks among the map's distinct values: two passes in pieces, each reported and stoppable.
+// 250 sparse labels 2^30 + 4096 k inside the sphere, each in the table: the image of the same
+// map with labels 1 + k (but for the Label image, which reports the values themselves), with
+// one thread and with two (pieces whose distinct values are merged). One thread, arrays of
+// one piece: the gray values' range reports 0.025, the labels' range 0.075, their distinct
+// values 0.0875 and their ranks 0.1. A stop in either pass returns 0 without an error; the
+// next frame reads the labels again and renders the image of a frame that was never stopped.
+void CompactionAborts()
+{
+  const int count = 250, first = 1 << 30, stride = 4096; // (the dense labels are bytes)
+  vtkNew<vtkUnsignedCharArray> gray, denseLabels;
+  vtkNew<vtkIntArray> labels;
+  Volume dense(24, 24, 24, 7.3, gray, denseLabels, 0, 200, 1);
+  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200, 1);
+  for (vtkIdType p = 0; p < labels->GetNumberOfTuples(); ++p)
+  {
+    if (labels->GetValue(p))
+    {
+      denseLabels->SetValue(p, static_cast<unsigned char>(1 + p % count));
+      labels->SetValue(p, first + stride * int(p % count));
+    }
+  }
+  auto show = [&](Renderer& r, vtkImageData* image, bool sparse) {
+    for (int k = 0; k < count; ++k)
+      r.Table->SetObject(sparse ? first + stride * k : 1 + k, "l", 100, 200, 1, 0.8 - 0.002 * k, 0.6);
+    r.Mapper->SetInputDataObject(image);
+    r.Look(image);
+  };
+  std::string reference;
+  {
+    Renderer r;
+    show(r, dense.Image, false);
+    vtkNew<vtkImageData> out;
+    const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) == 1;
+    vtkDataArray* drawn = rendered ? out->GetPointData()->GetArray("Label") : nullptr;
+    std::set<double> seen;
+    for (vtkIdType p = 0; drawn && p < drawn->GetNumberOfValues(); ++p)
+    {
+      const double l = drawn->GetComponent(p, 0);
+      if (l > 0)
+      {
+        seen.insert(l);
+        drawn->SetComponent(p, 0, first + stride * (l - 1));
+      }
+    }
+    EXPECT(rendered && seen.size() > 100, "labels 1 to 250 render (%zu of them drawn)", seen.size());
+    reference = rendered ? ImageBytes(out) : std::string();
+  }
+  Renderer r;
+  show(r, v.Image, true);
+  for (int threads : { 2, 1 })
+  {
+    r.Mapper->SetNumberOfThreads(threads);
+    v.Image->Modified();
+    vtkNew<vtkImageData> full;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, full) == 1 && ImageBytes(full) == reference,
+      "sparse labels, %d thread(s): the image of dense ones", threads);
+  }
+  avol::vtktest::FrameEvents log(r.Mapper);
+  const double stops[2] = { 0.08, 0.09 };
+  const char* passes[2] = { "distinct values", "ranks" };
+  for (int k = 0; k < 2; ++k)
+  {
+    v.Image->Modified();
+    log.Clear();
+    log.Abort = true;
+    log.AbortFrom = stops[k];
+    const int builds = r.Mapper->GetNumberOfDataBuilds();
+    vtkNew<vtkImageData> cut, resumed;
+    const std::vector<double> expected = k == 0 ? std::vector<double>{ 0.025, 0.075, 0.0875 }
+                                                : std::vector<double>{ 0.025, 0.075, 0.0875, 0.1 };
+    const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut);
+    bool reports = log.Progress.size() == expected.size();
+    for (std::size_t e = 0; reports && e < expected.size(); ++e)
+    {
+      reports = std::fabs(log.Progress[e] - expected[e]) < 1e-12;
+    }
+    EXPECT(got == 0 && reports && r.Errors->Errors == 0 && cut->GetNumberOfPoints() == 0,
+      "a frame stopped in the labels' %s returns 0, no error (%zu reports, the last %g)", passes[k],
+      log.Progress.size(), log.Progress.empty() ? -1.0 : log.Progress.back());
+    log.Clear();
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, resumed) == 1 && log.Progress.size() >= 4 &&
+        std::fabs(log.Progress[3] - 0.1) < 1e-12 && r.Mapper->GetNumberOfDataBuilds() == builds + 1 &&
+        ImageBytes(resumed) == reference,
+      "after a stop in the labels' %s the next frame reads them again and renders the same image", passes[k]);
+  }
+  std::printf("%-48s the image of dense labels; stopped in both passes\n", "250 labels 2^30 + 4096 k (ranks)");
+}
+
 } // namespace
 
 int TestAttributedVolumeMapperStability(int, char*[])
@@ -434,6 +526,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   OtherLayout<double, int>("double gray, int labels");
   AllNaN();
   ConversionAborts();
+  CompactionAborts();
 
   FullRange<vtkUnsignedCharArray>("unsigned char");
   FullRange<vtkSignedCharArray>("signed char");
