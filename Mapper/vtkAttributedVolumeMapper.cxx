@@ -50,6 +50,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -338,42 +339,74 @@ struct ArrayView
   };
 
   /// Labels whose values span too much for a dense lookup table become the index of their
-  /// value among the distinct values of the map. Two passes in pieces on the frame's threads,
-  /// each half of the reports: each piece's distinct values (merged), then every label's rank.
+  /// value among the distinct values of the map. In pieces on the frame's threads, reported
+  /// (0.4, 0.1 and 0.5 of the share) and stoppable: each piece's distinct values, their union
+  /// (pairs of lists merged, in rounds), then every label's rank.
   Compaction Compact(std::size_t maxDistinct, const avol::Parallelism& threads)
   {
     vtkDataArray* source = this->Source;
     const vtkIdType n = source->GetNumberOfTuples();
     const avol::Parallelism own = ThreadsFor(source, threads);
-    const int pieces = own.FinePieces(n, ArrayGrain);
-    std::vector<std::vector<std::int64_t>> distinct(static_cast<std::size_t>(pieces));
-    if (!own.Part(0.0, 0.5).ForReporting(pieces, [&distinct, source, n, pieces](int k) {
-          DispatchArray(source, DistinctWorker(), vtkIdType(avol::Parallelism::Begin(k, pieces, n)),
-            vtkIdType(avol::Parallelism::Begin(k + 1, pieces, n)), distinct[std::size_t(k)]);
+    int lists = own.FinePieces(n, ArrayGrain);
+    std::vector<std::vector<std::int64_t>> distinct(static_cast<std::size_t>(lists));
+    if (!own.Part(0.0, 0.4).ForReporting(lists, [&distinct, source, n, lists](int k) {
+          DispatchArray(source, DistinctWorker(), vtkIdType(avol::Parallelism::Begin(k, lists, n)),
+            vtkIdType(avol::Parallelism::Begin(k + 1, lists, n)), distinct[std::size_t(k)]);
         }))
     {
       return Compaction::Stopped;
     }
-    std::vector<std::int64_t> ranks;
-    for (std::vector<std::int64_t>& d : distinct)
+    int rounds = 0;
+    while ((1 << rounds) < lists)
     {
-      const std::size_t middle = ranks.size();
-      ranks.insert(ranks.end(), d.begin(), d.end());
-      std::inplace_merge(ranks.begin(), ranks.begin() + std::ptrdiff_t(middle), ranks.end());
-      ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
-      std::vector<std::int64_t>().swap(d);
-      if (ranks.size() > maxDistinct)
+      ++rounds;
+    }
+    for (int round = 0; lists > 1; ++round)
+    {
+      // List 2p and list 2p + 1 become list p (an odd last one moves on as it is).
+      const int pairs = lists / 2;
+      std::atomic<bool> tooMany(false);
+      const avol::Parallelism part = own.Part(0.4 + 0.1 * round / rounds, 0.4 + 0.1 * (round + 1) / rounds);
+      if (!part.ForReporting(pairs, [&distinct, &tooMany, maxDistinct](int p) {
+            std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
+            std::vector<std::int64_t> b = std::move(distinct[std::size_t(2 * p + 1)]);
+            std::vector<std::int64_t> both;
+            both.reserve(a.size() + b.size());
+            std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
+            a = std::move(both);
+            if (a.size() > maxDistinct)
+            {
+              tooMany = true;
+            }
+          }))
+      {
+        return Compaction::Stopped;
+      }
+      if (tooMany)
       {
         return Compaction::TooManyLabels;
       }
+      for (int p = 1; p < pairs; ++p) // (list 0 stays: a vector moved onto itself is emptied)
+      {
+        distinct[std::size_t(p)] = std::move(distinct[std::size_t(2 * p)]);
+      }
+      if (lists % 2)
+      {
+        distinct[std::size_t(pairs)] = std::move(distinct[std::size_t(lists - 1)]);
+      }
+      lists = pairs + lists % 2;
+    }
+    std::vector<std::int64_t> ranks = std::move(distinct[0]);
+    if (ranks.size() > maxDistinct)
+    {
+      return Compaction::TooManyLabels;
     }
     vtkSmartPointer<vtkIntArray> copy = vtkSmartPointer<vtkIntArray>::New();
     copy->SetNumberOfTuples(n);
     int* out = copy->GetPointer(0);
-    const std::vector<std::int64_t>& table = ranks;
     double unused[2];
-    if (!InPieces(n, own.Part(0.5, 1.0), unused, [&table, source, out](vtkIdType begin, vtkIdType end, double*) {
-          DispatchArray(source, RankWorker(), begin, end, table, out);
+    if (!InPieces(n, own.Part(0.5, 1.0), unused, [&ranks, source, out](vtkIdType begin, vtkIdType end, double*) {
+          DispatchArray(source, RankWorker(), begin, end, ranks, out);
         }))
     {
       return Compaction::Stopped;
@@ -1386,7 +1419,8 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   bool dataChanged = false;
   std::string err;
   // A view may have recorded its new source before its range or conversion was done (out of
-  // memory, stopped): all are forgotten, so that the next frame reads the arrays afresh.
+  // memory, stopped, an exception of a progress observer): all are forgotten, so that the next
+  // frame reads the arrays afresh.
   auto forget = [this]
   {
     for (ArrayView& v : this->Impl.Gray)
@@ -1400,7 +1434,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     err = this->Arrays(image, labelImage, frame, dataChanged);
   }
-  catch (const std::bad_alloc&)
+  catch (...)
   {
     forget();
     throw;

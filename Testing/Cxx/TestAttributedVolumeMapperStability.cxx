@@ -52,6 +52,7 @@
 #include <initializer_list>
 #include <limits>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -418,26 +419,28 @@ void ConversionAborts()
 }
 
 // Label values spanning more than 2^24 (a dense lookup would be too large) are read as their
-// ranks among the map's distinct values: two passes in pieces, each reported and stoppable.
-// 250 sparse labels 2^30 + 4096 k inside the sphere, each in the table: the image of the same
-// map with labels 1 + k (but for the Label image, which reports the values themselves), with
-// one thread and with two (pieces whose distinct values are merged). One thread, arrays of
-// one piece: the gray values' range reports 0.025, the labels' range 0.075, their distinct
-// values 0.0875 and their ranks 0.1. A stop in either pass returns 0 without an error; the
-// next frame reads the labels again and renders the image of a frame that was never stopped.
+// ranks among the map's distinct values: in pieces, reported and stoppable. 240 sparse labels
+// -2^30 + 4096 k inside the sphere, k = 10 z + x % 10 (two pieces hold different ones), each
+// in the table: the image of the same map with labels 1 + k (but for the Label image, which
+// reports the values themselves), with one thread and with two (whose pieces' values are
+// merged). One thread, arrays of one piece: the gray values' range reports 0.025, the labels'
+// range 0.075, their distinct values 0.085 and their ranks 0.1. A stop in either pass (and one
+// with two threads) returns 0 without an error, and an exception of a progress observer comes
+// out of the frame; the next frame reads the labels again and renders the same image.
 void CompactionAborts()
 {
-  const int count = 250, first = 1 << 30, stride = 4096; // (the dense labels are bytes)
+  const int count = 240, first = -(1 << 30), stride = 4096; // (the dense labels are bytes)
   vtkNew<vtkUnsignedCharArray> gray, denseLabels;
   vtkNew<vtkIntArray> labels;
   Volume dense(24, 24, 24, 7.3, gray, denseLabels, 0, 200, 1);
   Volume v(24, 24, 24, 7.3, gray, labels, 0, 200, 1);
   for (vtkIdType p = 0; p < labels->GetNumberOfTuples(); ++p)
   {
+    const int k = int(10 * (p / (24 * 24)) + p % 10);
     if (labels->GetValue(p))
     {
-      denseLabels->SetValue(p, static_cast<unsigned char>(1 + p % count));
-      labels->SetValue(p, first + stride * int(p % count));
+      denseLabels->SetValue(p, static_cast<unsigned char>(1 + k));
+      labels->SetValue(p, first + stride * k);
     }
   }
   auto show = [&](Renderer& r, vtkImageData* image, bool sparse) {
@@ -463,18 +466,23 @@ void CompactionAborts()
         drawn->SetComponent(p, 0, first + stride * (l - 1));
       }
     }
-    EXPECT(rendered && seen.size() > 100, "labels 1 to 250 render (%zu of them drawn)", seen.size());
+    EXPECT(rendered && seen.size() > 50 && *seen.begin() <= 100 && *seen.rbegin() > 140,
+      "labels 1 to 240 render (%zu of them drawn)", seen.size());
     reference = rendered ? ImageBytes(out) : std::string();
   }
   Renderer r;
   show(r, v.Image, true);
+  auto same = [&](int threads, const char* what) {
+    r.Mapper->SetNumberOfThreads(threads);
+    vtkNew<vtkImageData> image;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, image) == 1 && ImageBytes(image) == reference &&
+        r.Errors->Errors == 0,
+      "sparse labels, %d thread(s), %s: the image of dense ones", threads, what);
+  };
   for (int threads : { 2, 1 })
   {
-    r.Mapper->SetNumberOfThreads(threads);
     v.Image->Modified();
-    vtkNew<vtkImageData> full;
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, full) == 1 && ImageBytes(full) == reference,
-      "sparse labels, %d thread(s): the image of dense ones", threads);
+    same(threads, "a change of the data");
   }
   avol::vtktest::FrameEvents log(r.Mapper);
   const double stops[2] = { 0.08, 0.09 };
@@ -486,9 +494,9 @@ void CompactionAborts()
     log.Abort = true;
     log.AbortFrom = stops[k];
     const int builds = r.Mapper->GetNumberOfDataBuilds();
-    vtkNew<vtkImageData> cut, resumed;
-    const std::vector<double> expected = k == 0 ? std::vector<double>{ 0.025, 0.075, 0.0875 }
-                                                : std::vector<double>{ 0.025, 0.075, 0.0875, 0.1 };
+    vtkNew<vtkImageData> cut;
+    const std::vector<double> expected = k == 0 ? std::vector<double>{ 0.025, 0.075, 0.085 }
+                                                : std::vector<double>{ 0.025, 0.075, 0.085, 0.1 };
     const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut);
     bool reports = log.Progress.size() == expected.size();
     for (std::size_t e = 0; reports && e < expected.size(); ++e)
@@ -499,12 +507,67 @@ void CompactionAborts()
       "a frame stopped in the labels' %s returns 0, no error (%zu reports, the last %g)", passes[k],
       log.Progress.size(), log.Progress.empty() ? -1.0 : log.Progress.back());
     log.Clear();
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, resumed) == 1 && log.Progress.size() >= 4 &&
-        std::fabs(log.Progress[3] - 0.1) < 1e-12 && r.Mapper->GetNumberOfDataBuilds() == builds + 1 &&
-        ImageBytes(resumed) == reference,
-      "after a stop in the labels' %s the next frame reads them again and renders the same image", passes[k]);
+    same(1, "after a stop");
+    EXPECT(log.Progress.size() >= 4 && std::fabs(log.Progress[3] - 0.1) < 1e-12 &&
+        r.Mapper->GetNumberOfDataBuilds() == builds + 1,
+      "after a stop in the labels' %s the next frame reads them again", passes[k]);
   }
-  std::printf("%-48s the image of dense labels; stopped in both passes\n", "250 labels 2^30 + 4096 k (ranks)");
+  // Two threads: a stop in the distinct values (reports up to 0.1: the labels' pieces).
+  v.Image->Modified();
+  log.Clear();
+  log.Abort = true;
+  log.AbortFrom = 0.076;
+  r.Mapper->SetNumberOfThreads(2);
+  vtkNew<vtkImageData> cut;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut) == 0 && r.Errors->Errors == 0 &&
+      !log.Progress.empty() && log.Progress.back() > 0.075 && log.Progress.back() <= 0.1,
+    "two threads: a frame stopped in the labels' ranks returns 0 (the last report %g)",
+    log.Progress.empty() ? -1.0 : log.Progress.back());
+  log.Clear();
+  same(2, "after a stop");
+  // An exception of a progress observer in the labels' range or their distinct values: out of
+  // the frame, and the next frame (on the same, unmodified data) reads the labels again. (A
+  // throw in the range, after a frame that had compacted the labels, left that frame's range
+  // of ranks over the raw labels: the next frame read the object lookup beyond its end.)
+  struct Thrower
+  {
+    double Lo, Hi;
+    bool Armed;
+    static void Call(vtkObject*, unsigned long, void* data, void* call)
+    {
+      const double f = *static_cast<double*>(call);
+      Thrower& t = *static_cast<Thrower*>(data);
+      if (t.Armed && f > t.Lo && f < t.Hi)
+      {
+        t.Armed = false;
+        throw std::runtime_error("observer");
+      }
+    }
+  };
+  r.Mapper->SetNumberOfThreads(1);
+  for (Thrower t : { Thrower{ 0.07, 0.08, true }, Thrower{ 0.08, 0.09, true } })
+  {
+    vtkNew<vtkCallbackCommand> thrower;
+    thrower->SetCallback(&Thrower::Call);
+    thrower->SetClientData(&t);
+    const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, thrower);
+    v.Image->Modified();
+    bool thrown = false;
+    try
+    {
+      vtkNew<vtkImageData> image;
+      r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, image);
+    }
+    catch (const std::runtime_error&)
+    {
+      thrown = true;
+    }
+    const char* where = t.Lo < 0.075 ? "range" : "distinct values";
+    EXPECT(thrown && !t.Armed, "an exception of a progress observer in the labels' %s comes out", where);
+    r.Mapper->RemoveObserver(tag);
+    same(1, t.Lo < 0.075 ? "after an exception in the range" : "after an exception in the distinct values");
+  }
+  std::printf("%-48s the image of dense labels; stops, an exception\n", "240 labels -2^30 + 4096 k (ranks)");
 }
 
 } // namespace
