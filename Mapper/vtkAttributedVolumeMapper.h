@@ -102,8 +102,8 @@ public:
   /// Whether a VTK data type can hold a label map (any integer type; the label values themselves
   /// must lie in the range of a 32-bit int, which the Label image reports them in). Values may
   /// be sparse: a map whose values span more than 2^24 is read as their ranks among its distinct
-  /// values (at most 2^24 of them), in two more passes over a changed map, reported and
-  /// stoppable like the others.
+  /// values (at most 2^24 of them), in further passes over a changed map (on the frame's
+  /// threads, reported and stoppable like the others).
   static bool IsLabelType(int vtkDataType);
   void SetLabelMapData(vtkImageData* labels);
   vtkSetStringMacro(LabelArrayName);
