@@ -227,18 +227,33 @@ avol::Parallelism ThreadsFor(vtkDataArray* a, const avol::Parallelism& threads)
   return serial;
 }
 
-/// `job(begin, end, piece's range)` over the pieces of an array of n values, divided among the
-/// frame's threads and reporting to them; r is the union of the pieces' ranges ({+inf, -inf}:
-/// no value counted). False if the progress callback stopped it.
+/// How many pieces a pass over an array of n values is cut into (ArrayGrain).
+int PiecesOf(vtkIdType n, const avol::Parallelism& threads)
+{
+  return threads.FinePieces(n, ArrayGrain);
+}
+
+/// `job(k, begin, end)` over the `pieces` pieces of an array of n values, divided among the
+/// frame's threads and reporting to them. False if the progress callback stopped it.
+bool ForPieces(vtkIdType n, int pieces, const avol::Parallelism& threads,
+  const std::function<void(int, vtkIdType, vtkIdType)>& job)
+{
+  return threads.ForReporting(pieces, [&](int k) {
+    job(k, vtkIdType(avol::Parallelism::Begin(k, pieces, n)), vtkIdType(avol::Parallelism::Begin(k + 1, pieces, n)));
+  });
+}
+
+/// `job(begin, end, piece's range)` over the pieces of an array of n values (ForPieces); r is
+/// the union of the pieces' ranges ({+inf, -inf}: no value counted). False if the progress
+/// callback stopped it.
 bool InPieces(vtkIdType n, const avol::Parallelism& threads, double r[2],
   const std::function<void(vtkIdType, vtkIdType, double[2])>& job)
 {
-  const int pieces = threads.FinePieces(n, ArrayGrain);
+  const int pieces = PiecesOf(n, threads);
   std::vector<std::array<double, 2>> ranges(std::size_t(pieces),
     std::array<double, 2>{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() });
-  const bool complete = threads.ForReporting(pieces, [&](int k) {
-    job(vtkIdType(avol::Parallelism::Begin(k, pieces, n)), vtkIdType(avol::Parallelism::Begin(k + 1, pieces, n)),
-      ranges[std::size_t(k)].data());
+  const bool complete = ForPieces(n, pieces, threads, [&](int k, vtkIdType begin, vtkIdType end) {
+    job(begin, end, ranges[std::size_t(k)].data());
   });
   r[0] = std::numeric_limits<double>::infinity();
   r[1] = -std::numeric_limits<double>::infinity();
@@ -347,11 +362,10 @@ struct ArrayView
     vtkDataArray* source = this->Source;
     const vtkIdType n = source->GetNumberOfTuples();
     const avol::Parallelism own = ThreadsFor(source, threads);
-    int lists = own.FinePieces(n, ArrayGrain);
+    int lists = PiecesOf(n, own);
     std::vector<std::vector<std::int64_t>> distinct(static_cast<std::size_t>(lists));
-    if (!own.Part(0.0, 0.4).ForReporting(lists, [&distinct, source, n, lists](int k) {
-          DispatchArray(source, DistinctWorker(), vtkIdType(avol::Parallelism::Begin(k, lists, n)),
-            vtkIdType(avol::Parallelism::Begin(k + 1, lists, n)), distinct[std::size_t(k)]);
+    if (!ForPieces(n, lists, own.Part(0.0, 0.4), [&distinct, source](int k, vtkIdType begin, vtkIdType end) {
+          DispatchArray(source, DistinctWorker(), begin, end, distinct[std::size_t(k)]);
         }))
     {
       return Compaction::Stopped;
@@ -404,8 +418,7 @@ struct ArrayView
     vtkSmartPointer<vtkIntArray> copy = vtkSmartPointer<vtkIntArray>::New();
     copy->SetNumberOfTuples(n);
     int* out = copy->GetPointer(0);
-    double unused[2];
-    if (!InPieces(n, own.Part(0.5, 1.0), unused, [&ranks, source, out](vtkIdType begin, vtkIdType end, double*) {
+    if (!ForPieces(n, PiecesOf(n, own), own.Part(0.5, 1.0), [&ranks, source, out](int, vtkIdType begin, vtkIdType end) {
           DispatchArray(source, RankWorker(), begin, end, ranks, out);
         }))
     {
