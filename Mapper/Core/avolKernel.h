@@ -353,22 +353,26 @@ inline bool VoxelColorInside(const RayCaster& rc, const RayCaster::Object& o, co
   return glm::dot(u, u) <= 1.f;
 }
 
-/// The flat-gradient bound of a gradient computed from the n gray values v: the volume's
+/// The flat-gradient bound of a gradient computed from the N gray values v: the volume's
 /// (`global`: kFlatGradient times its gray range), or kFlatGradient times the largest magnitude
 /// among the values where that is smaller. A gradient's rounding noise is relative to the values
 /// it comes from; one outlier voxel anywhere in the data (1e30, or FLT_MAX as "no data")
 /// widened the range and made every gradient flat (all surfaces unshaded).
-inline float FlatBound(const float* v, int n, float global)
+/// (N at compile time, and the lanes' share of it too: with a run-time count, or a tail loop
+/// starting where the lanes' loop stopped, GCC's profile-guided build warned of the tail as if
+/// it could run past the N values.)
+template <int N>
+inline float FlatBound(const float* v, float global)
 {
   float m = 0;
-  int i = 0;
 #if defined(__SSE2__)
+  constexpr int Lanes = N / 4 * 4; // the values the four lanes take
   // Four lanes: MAXPS(a, m) is a > m ? a : m, lane by lane (NaN ignored the same way), and the
   // largest of the lanes' maxima is the largest of all, exactly. (The scalar chain of
   // compare-and-select over a gradient's 64 values was 2 % of a head frame.)
   const __m128 magnitude = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
   __m128 lanes = _mm_setzero_ps();
-  for (; i + 4 <= n; i += 4)
+  for (int i = 0; i < Lanes; i += 4)
   {
     lanes = _mm_max_ps(_mm_and_ps(_mm_loadu_ps(v + i), magnitude), lanes);
   }
@@ -378,8 +382,10 @@ inline float FlatBound(const float* v, int n, float global)
   {
     m = a > m ? a : m;
   }
+#else
+  constexpr int Lanes = 0;
 #endif
-  for (; i < n; ++i)
+  for (int i = Lanes; i < N; ++i)
   {
     const float a = std::fabs(v[i]);
     m = a > m ? a : m; // (NaN ignored)

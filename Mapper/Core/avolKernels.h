@@ -1288,7 +1288,7 @@ private:
     CornerSteps steps;
     steps.Set(this->Dims, f.ColorInc);
     const unsigned char* base = f.ColorData + steps.Offset(c.Base);
-    vec3 rgb;
+    vec3 rgb(0.f); // (every component is set below; GCC's profile-guided build doubted it)
     for (int k = 0; k < 3; ++k)
     {
       float corner[8];
@@ -1452,7 +1452,7 @@ private:
         if (b.Volume != volume || b.Base[0] != c.Base[0] || b.Base[1] != c.Base[1] || b.Base[2] != c.Base[2])
         {
           Gather64(this->Gray[volume], f.Gray[volume].Dims, f.Gray[volume].Inc, c.Base, b.Values, b.Idx);
-          b.Flat = FlatBound(b.Values, 64, this->RC.FlatGradient[volume]);
+          b.Flat = FlatBound<64>(b.Values, this->RC.FlatGradient[volume]);
           b.Volume = volume;
           std::copy(c.Base, c.Base + 3, b.Base);
         }
@@ -1472,7 +1472,7 @@ private:
         Gather8(this->Gray[volume], this->GraySteps[volume],
           this->GraySteps[volume].Offset(c.Base), corner);
         grad = TrilinearGradient(corner, c.Frac);
-        flat = FlatBound(corner, 8, this->RC.FlatGradient[volume]);
+        flat = FlatBound<8>(corner, this->RC.FlatGradient[volume]);
       }
       if (WorldNormal(this->RC, outward * grad, flat, n))
       {
@@ -1642,7 +1642,7 @@ private:
       }
     }
     return WorldNormal(this->RC, grad,
-      manual ? float(kFlatGradient) : FlatBound(values, 6, this->RC.FlatGradient[volume]), ray.WorldDir, n);
+      manual ? float(kFlatGradient) : FlatBound<6>(values, this->RC.FlatGradient[volume]), ray.WorldDir, n);
   }
 };
 
@@ -1718,7 +1718,7 @@ private:
         Gather64(this->Gray[obj.Volume], gv.Dims, gv.Inc, c.Base, block, idx);
         vec3 n;
         if (!WorldNormal(this->RC, CentralDifferenceGradient(block, idx, c.Frac),
-              FlatBound(block, 64, this->RC.FlatGradient[obj.Volume]), ray.WorldDir, n))
+              FlatBound<64>(block, this->RC.FlatGradient[obj.Volume]), ray.WorldDir, n))
         {
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);

@@ -189,8 +189,25 @@ TEST(PixelResult, ColourBytesRoundAsLround)
 TEST(FlatBound, TheLargestMagnitudeTimesTheFactorOrTheGlobalBound)
 {
   // kFlatGradient times the largest |v| (NaN ignored), or `global` where that is smaller: for
-  // the block sizes the kernels pass (64, 8) and other lengths, wherever the largest value, a
-  // NaN or an infinity is, and whatever its sign.
+  // the block sizes the kernels pass (64, 8, 6) and other lengths, wherever the largest value,
+  // a NaN or an infinity is, and whatever its sign.
+  auto flatBound = [](int n, const float* v, float global) {
+    using avol::detail::FlatBound;
+    switch (n)
+    {
+      case 0: return FlatBound<0>(v, global);
+      case 1: return FlatBound<1>(v, global);
+      case 3: return FlatBound<3>(v, global);
+      case 4: return FlatBound<4>(v, global);
+      case 5: return FlatBound<5>(v, global);
+      case 6: return FlatBound<6>(v, global);
+      case 8: return FlatBound<8>(v, global);
+      case 63: return FlatBound<63>(v, global);
+      case 64: return FlatBound<64>(v, global);
+    }
+    ADD_FAILURE() << "no FlatBound<" << n << ">";
+    return 0.f;
+  };
   auto reference = [](const std::vector<float>& v, float global) {
     float m = 0;
     for (float x : v)
@@ -200,7 +217,7 @@ TEST(FlatBound, TheLargestMagnitudeTimesTheFactorOrTheGlobalBound)
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-100.f, 100.f);
   const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
-  for (int n : { 0, 1, 3, 4, 5, 8, 63, 64 })
+  for (int n : { 0, 1, 3, 4, 5, 6, 8, 63, 64 })
   {
     for (int at = 0; at < std::max(n, 1); ++at)
     {
@@ -213,7 +230,7 @@ TEST(FlatBound, TheLargestMagnitudeTimesTheFactorOrTheGlobalBound)
           v[at] = special;
         for (float global : { inf, 1e-3f, 0.f })
         {
-          const float bound = avol::detail::FlatBound(v.data(), n, global);
+          const float bound = flatBound(n, v.data(), global);
           const float expected = reference(v, global);
           ASSERT_TRUE(bound == expected) << n << " values, " << special << " at " << at << ": " << bound
                                          << " instead of " << expected;
