@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Shared set-up of Examples/run-demo and Testing/run-tests: installs the Debian packages the
 # project needs (as root with apt-get; otherwise prints the exact command and stops), then
-# configures and builds into build/ (incremental on later runs).
+# configures and builds into build/ (incremental on later runs). --packages-only: the packages
+# alone (cmake/pgo-build.sh configures its own build).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${AVOL_BUILD_DIR:-$root/build}
@@ -24,6 +25,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   fi
 fi
 
+if [ "${1:-}" = --packages-only ]; then
+  exit 0
+fi
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release ${AVOL_CMAKE_ARGS:-}
 fi
