@@ -55,10 +55,13 @@
  * vtkRenderWindow::SetAbortRender / SetAbortExecute stop it. A frame after a change of the data
  * first reads the changed arrays (their value ranges, a conversion where the type needs one)
  * and rebuilds the acceleration structures: these report the first half of its progress (the
- * arrays up to 0.1, the macro-cells' scan up to 0.34, the objects' gray ranges up to 0.5) and
- * stop at SetAbortExecute (not at the window's abort, which would drop the rebuild at every
- * interactive frame); the next frame then goes on from the step that was stopped: it reads all
- * the changed arrays again, or scans again, or (stopped in the gray ranges) keeps the scan. The
+ * arrays up to 0.1, the macro-cells' scan up to 0.34, their activation for the table up to
+ * 0.38, the objects' gray ranges up to 0.5) and stop at SetAbortExecute (not at the window's
+ * abort, which would drop the rebuild at every interactive frame); the next frame then goes on
+ * from the step that was stopped: it reads all the changed arrays again, or scans again, or
+ * (stopped in the activation or the gray ranges) keeps the scan. A frame after a change of the
+ * table alone reports the activation (and the gray ranges, where the labels that are objects
+ * changed) the same way, up to 0.5. The
  * rebuild reports from the calling thread while vtkSMPTools' workers go on (with VTK's
  * STDThread backend, whose calling thread only waits, its work is started from a helper thread
  * and the calling thread reports meanwhile): ProgressEvent observers must not render.

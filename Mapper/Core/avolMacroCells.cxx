@@ -281,7 +281,7 @@ bool MacroCells::Build(const LabelView& labels, const VolumeView* gray, int numb
   });
 }
 
-void MacroCells::Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par)
+bool MacroCells::Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par)
 {
   // Objects by signature bit, visible ones only: hidden objects never make a cell active.
   std::vector<const ObjectDesc*> byBit[64];
@@ -292,15 +292,24 @@ void MacroCells::Activate(const std::vector<ObjectDesc>& objects, const Parallel
       byBit[LabelBit(objects[o].Label)].push_back(&objects[o]);
     }
   }
-  par.ForRanges((long long)(this->Signature.size()), [&](long long begin, long long end) {
-    for (std::size_t c = std::size_t(begin); c < std::size_t(end); ++c)
+  // Reported as it goes (the 2M cells of a 512^3 grid take about 30 ms, a 1024^3 grid's eight
+  // times as many): the cells' activity by slabs of at least 16 cell slices, the first half of
+  // the progress; the leaps' two passes, 0.7 and 0.9; the boxes, the rest.
+  const std::size_t slice = std::size_t(this->Dims[0]) * this->Dims[1];
+  const int pieces = par.FinePieces(this->Dims[2], 16);
+  const bool active = par.Part(0.0, 0.5).ForReporting(pieces, [&](int k) {
+    const std::size_t end = std::size_t(Parallelism::Begin(k + 1, pieces, this->Dims[2])) * slice;
+    for (std::size_t c = std::size_t(Parallelism::Begin(k, pieces, this->Dims[2])) * slice; c < end; ++c)
     {
       this->Distance[c] = this->ActiveFor(c, byBit) ? 0 : MaxLeap;
     }
   });
-  this->ComputeLeaps();
-  this->ComputeBoxes(par);
+  if (!active || !this->ComputeLeaps(par.Part(0.5, 0.9)) || !this->ComputeBoxes(par.Part(0.9, 1.0)))
+  {
+    return false;
+  }
   this->ResetCellBits(par);
+  return true;
 }
 
 bool MacroCells::ActiveFor(std::size_t c, const std::vector<const ObjectDesc*> byBit[64]) const
@@ -321,20 +330,20 @@ bool MacroCells::ActiveFor(std::size_t c, const std::vector<const ObjectDesc*> b
   return false;
 }
 
-void MacroCells::ComputeBoxes(const Parallelism& par)
+bool MacroCells::ComputeBoxes(const Parallelism& par)
 {
   this->Boxes.clear();
   this->BoxesValid = this->Dims[0] <= 65535 && this->Dims[1] <= 65535 && this->Dims[2] <= 65535;
   if (!this->BoxesValid)
   {
-    return;
+    return par.Report(1.0);
   }
   constexpr int B = BlockSize;
   // Slabs of blocks apart, then concatenated in slab order: the order of one pass.
   const int blocks = (this->Dims[2] + B - 1) / B;
   const int pieces = par.Pieces(blocks);
   std::vector<std::vector<Box>> found(pieces);
-  par.For(pieces, [&](int k) {
+  const bool complete = par.ForReporting(pieces, [&](int k) {
     const int end = int(Parallelism::Begin(k + 1, pieces, blocks)) * B;
     for (int bz = int(Parallelism::Begin(k, pieces, blocks)) * B; bz < end; bz += B)
     {
@@ -376,6 +385,11 @@ void MacroCells::ComputeBoxes(const Parallelism& par)
       }
     }
   });
+  if (!complete)
+  {
+    this->BoxesValid = false;
+    return false;
+  }
   std::size_t total = 0;
   for (const std::vector<Box>& f : found)
   {
@@ -387,6 +401,7 @@ void MacroCells::ComputeBoxes(const Parallelism& par)
     this->Boxes.insert(this->Boxes.end(), f.begin(), f.end());
   }
   this->Boxes.shrink_to_fit();
+  return true;
 }
 
 void MacroCells::ResetCellBits(const Parallelism& par)
@@ -475,7 +490,7 @@ void ForwardChessboardPass(std::uint8_t* d, const int dims[3])
 }
 } // namespace
 
-void MacroCells::ComputeLeaps()
+bool MacroCells::ComputeLeaps(const Parallelism& par)
 {
   // The Chebyshev (chessboard) distance to the active cells is the length of the shortest path
   // of steps to any of the 26 neighbours, and two raster passes find it exactly (Rosenfeld and
@@ -484,11 +499,17 @@ void MacroCells::ComputeLeaps()
   // monotone along each axis, so each of its pieces lies in one pass's direction. The backward
   // pass is the forward one over the grid mirrored through its centre, which reverses the
   // x-fastest array. Distances cap at MaxLeap (255).
+  // Serial: each pass reports when it ends.
   std::uint8_t* d = this->Distance.data();
   ForwardChessboardPass(d, this->Dims);
   std::reverse(this->Distance.begin(), this->Distance.end());
+  if (!par.Report(0.5))
+  {
+    return false;
+  }
   ForwardChessboardPass(d, this->Dims);
   std::reverse(this->Distance.begin(), this->Distance.end());
+  return par.Report(1.0);
 }
 
 std::size_t MacroCells::MemorySize() const

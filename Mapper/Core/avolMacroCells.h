@@ -62,8 +62,10 @@ public:
   /// Scans the data (labels and each classification volume); `par` divides the scan and hears
   /// its progress. False: stopped by par.Progress (the cells are incomplete: build them again).
   bool Build(const LabelView& labels, const VolumeView* gray, int numberOfVolumes, const Parallelism& par = Parallelism());
-  /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder).
-  void Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par = Parallelism());
+  /// Marks the active cells for a table (objects[0] is the "unclassified" placeholder); `par`
+  /// divides the work and hears its progress. False: stopped by par.Progress (the cells are
+  /// partly activated: activate them again before any frame).
+  bool Activate(const std::vector<ObjectDesc>& objects, const Parallelism& par = Parallelism());
 
   const int* CellDims() const { return this->Dims; }
   /// Chebyshev distance of a cell to the nearest active cell (0: active; at most MaxLeap).
@@ -156,8 +158,8 @@ private:
 
   /// Whether a visible object (objects by signature bit) can be classified in cell c.
   bool ActiveFor(std::size_t c, const std::vector<const ObjectDesc*> byBit[64]) const;
-  void ComputeLeaps();
-  void ComputeBoxes(const Parallelism& par);
+  bool ComputeLeaps(const Parallelism& par);
+  bool ComputeBoxes(const Parallelism& par);
 
   int Dims[3] = { 0, 0, 0 };
   int NumberOfVolumes = 0;

@@ -75,6 +75,8 @@ struct Parallelism
     }
     return part;
   }
+  /// Reports the fraction f of a serial job from the calling thread; false: stop.
+  bool Report(double f) const { return !this->Progress || this->Progress(f); }
   /// For, reporting to Progress as the tasks end, from the calling thread only; once it returns
   /// false, the tasks not yet started are skipped. Returns false then.
   bool ForReporting(int count, const std::function<void(int)>& task) const

@@ -408,12 +408,13 @@ std::string RayCaster::Prepare(const Frame& frame)
     this->LutRange[1] = lv.Range[1];
   }
   // A change of the data is the long part of a preparation (0.4 s serial on 512^3): the scan of the
-  // macro-cells reports as the first 60 % of it, the objects' gray ranges as the rest. Stopped
-  // by the progress callback in the scan, it leaves the data to be scanned again by the next
-  // Prepare; in the gray ranges, it keeps the scan, and the next Prepare makes the table's part
-  // again.
+  // macro-cells reports as the first 60 % of it, the activation as the next 10 %, the objects'
+  // gray ranges as the rest. A change of the table alone reports the activation as a quarter,
+  // or all, where the gray ranges stay. Stopped by the progress callback in the scan, it leaves
+  // the data to be scanned again by the next Prepare; in the activation or the gray ranges, it
+  // keeps the scan, and the next Prepare makes the table's part again (as after an exception of
+  // the callback: the table's part is valid only once it is complete).
   const Parallelism scan = this->Par.Part(0.0, 0.6);
-  const Parallelism ranges = this->Par.Part(dataChanged ? 0.6 : 0.0, 1.0);
   if (dataChanged)
   {
     this->DataValid = false;
@@ -438,9 +439,11 @@ std::string RayCaster::Prepare(const Frame& frame)
   }
   if (tableChanged || dataChanged)
   {
-    this->Cells.Activate(withPlaceholder, this->Par);
-    this->ActivatedFor = frame.Objects;
-    ++this->TableBuilds;
+    this->TableValid = false;
+    if (dataChanged)
+    {
+      this->RangesFor.clear(); // (the ranges of the data before)
+    }
     // Each object's gray range where its label is (ObjectGrayRanges), NaN where it has none:
     // scanned again only when the data or which labels are objects on which volume change (not
     // for a colour, a range or a visibility).
@@ -453,7 +456,17 @@ std::string RayCaster::Prepare(const Frame& frame)
       key.push_back(d.Label);
       key.push_back(volumeOf[o]);
     }
-    if (dataChanged || key != this->RangesFor)
+    const bool rangesChanged = key != this->RangesFor;
+    const double from = dataChanged ? 0.6 : 0.0;
+    const double activated = rangesChanged ? from + 0.25 * (1.0 - from) : 1.0;
+    if (!this->Cells.Activate(withPlaceholder, this->Par.Part(from, activated)))
+    {
+      return Aborted;
+    }
+    this->ActivatedFor = frame.Objects;
+    ++this->TableBuilds;
+    const Parallelism ranges = this->Par.Part(activated, 1.0);
+    if (rangesChanged)
     {
       const double nan = std::numeric_limits<double>::quiet_NaN();
       this->OwnRanges.assign(withPlaceholder.size(), std::array<double, 2>{ nan, nan });
@@ -474,7 +487,6 @@ std::string RayCaster::Prepare(const Frame& frame)
         {
           // The scan of the data is complete and kept: the next Prepare makes the table's
           // part again, these ranges included.
-          this->TableValid = false;
           this->RangesFor.clear();
           return Aborted;
         }

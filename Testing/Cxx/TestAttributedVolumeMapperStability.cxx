@@ -1339,7 +1339,8 @@ int TestAttributedVolumeMapperStability(int, char*[])
     EXPECT(bytesOf(resumed) == bytesOf(full), "the image after an aborted rebuild is the same");
     // With one thread every piece reports; each array here is one piece (below 2^21 values).
     // The arrays' ranges report 0.025 and 0.075 (the gray values', the labels'), the scan of
-    // the two arrays 0.22 and 0.34, the gray ranges 0.5.
+    // the two arrays 0.22 and 0.34, the activation of the macro-cells 0.36, 0.368, 0.376 and
+    // 0.38 (the cells' activity, the leaps' two passes, the boxes), the gray ranges 0.5.
     r.Mapper->SetNumberOfThreads(1);
     auto exactly = [&log](std::initializer_list<double> expected) {
       bool same = log.Progress.size() == expected.size();
@@ -1362,21 +1363,57 @@ int TestAttributedVolumeMapperStability(int, char*[])
         r.Mapper->GetNumberOfDataBuilds() == builds + 3 && reportsBelow(0.1 + 1e-12) == 0 &&
         log.Progress.size() >= 3 && std::fabs(log.Progress[0] - 0.22) < 1e-12 && bytesOf(resumed) == bytesOf(full),
       "the next frame scans again (from 0.22), not the arrays, and renders the same image");
-    // Stopped in the objects' gray ranges: the next frame keeps the scan, makes the gray
-    // ranges again (reporting 0.5) and renders the same image.
-    v.Image->Modified();
+    // Stopped in the activation, or in the objects' gray ranges: the next frame keeps the
+    // scan, activates the cells again and makes the gray ranges again (without a change of the
+    // data, the activation is the first quarter of the rebuild: 0.15, 0.17, 0.19, 0.2; the gray
+    // ranges 0.5), and renders the same image.
+    const std::pair<double, std::vector<double>> stops[2] = {
+      { 0.341, { 0.025, 0.075, 0.22, 0.34, 0.36 } },
+      { 0.381, { 0.025, 0.075, 0.22, 0.34, 0.36, 0.368, 0.376, 0.38, 0.5 } },
+    };
+    const char* where[2] = { "the activation", "the gray ranges" };
+    for (int k = 0; k < 2; ++k)
+    {
+      v.Image->Modified();
+      log.Clear();
+      log.Abort = true;
+      log.AbortFrom = stops[k].first;
+      const std::vector<double>& expected = stops[k].second;
+      EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 &&
+          log.Progress.size() == expected.size() &&
+          std::equal(expected.begin(), expected.end(), log.Progress.begin(),
+            [](double e, double got) { return std::fabs(got - e) < 1e-12; }),
+        "a frame aborted in %s returns 0 (%zu events, the last %g)", where[k], log.Progress.size(),
+        log.Progress.empty() ? -1.0 : log.Progress.back());
+      EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 4 + k, "(the scan before was complete)");
+      log.Clear();
+      EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
+          r.Mapper->GetNumberOfDataBuilds() == builds + 4 + k && log.Progress.size() >= 5 &&
+          std::fabs(log.Progress[0] - 0.15) < 1e-12 && std::fabs(log.Progress[3] - 0.2) < 1e-12 &&
+          std::fabs(log.Progress[4] - 0.5) < 1e-12 && bytesOf(resumed) == bytesOf(full),
+        "after a stop in %s the next frame keeps the scan, activates the cells and makes the gray ranges "
+        "again, and renders the same image",
+        where[k]);
+    }
+    // A change of the table alone (here a hidden object shown again: the gray ranges stay)
+    // reports the activation as the whole rebuild: 0.3, 0.38, 0.46, 0.5. Stopped there, the
+    // next frame activates the cells again and renders the image of the table.
+    r.Table->SetVisibility(1, false);
+    vtkNew<vtkImageData> hidden;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, hidden) == 1 && bytesOf(hidden) != bytesOf(full),
+      "a frame with an object hidden");
+    r.Table->SetVisibility(1, true);
     log.Clear();
     log.Abort = true;
-    log.AbortFrom = 0.341;
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && exactly({ 0.025, 0.075, 0.22, 0.34, 0.5 }),
-      "a frame aborted in the gray ranges returns 0 (%zu events, the last %g)", log.Progress.size(),
-      log.Progress.empty() ? -1.0 : log.Progress.back());
-    EXPECT(r.Mapper->GetNumberOfDataBuilds() == builds + 4, "(the scan before was complete)");
+    log.AbortFrom = 0.31;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut) == 0 && exactly({ 0.3, 0.38 }),
+      "a frame aborted in the activation after a change of the table returns 0 (%zu events, the last %g)",
+      log.Progress.size(), log.Progress.empty() ? -1.0 : log.Progress.back());
     log.Clear();
-    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 &&
-        r.Mapper->GetNumberOfDataBuilds() == builds + 4 && log.Progress.size() >= 2 &&
-        std::fabs(log.Progress[0] - 0.5) < 1e-12 && bytesOf(resumed) == bytesOf(full),
-      "the next frame keeps the scan, makes the gray ranges again and renders the same image");
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 && log.Progress.size() >= 5 &&
+        std::fabs(log.Progress[0] - 0.3) < 1e-12 && std::fabs(log.Progress[3] - 0.5) < 1e-12 &&
+        bytesOf(resumed) == bytesOf(full),
+      "the next frame activates the cells again and renders the image of the table shown again");
     r.Mapper->SetNumberOfThreads(0);
     std::printf("%-48s %zu progress events; aborted after the first; a rebuild reports %ld\n", "progress and abort",
       events, rebuilding);
