@@ -1414,6 +1414,49 @@ int TestAttributedVolumeMapperStability(int, char*[])
         std::fabs(log.Progress[0] - 0.3) < 1e-12 && std::fabs(log.Progress[3] - 0.5) < 1e-12 &&
         bytesOf(resumed) == bytesOf(full),
       "the next frame activates the cells again and renders the image of the table shown again");
+    // An exception of a progress observer in the activation (its first report, 0.36) or in the
+    // gray ranges (0.5) after a change of the data: out of the frame, and the next frame, on
+    // the same data, makes the table's part again and renders the same image.
+    struct Thrower
+    {
+      double From;
+      bool Armed;
+      static void Call(vtkObject*, unsigned long, void* data, void* call)
+      {
+        Thrower& t = *static_cast<Thrower*>(data);
+        if (t.Armed && *static_cast<double*>(call) >= t.From)
+        {
+          t.Armed = false;
+          throw std::runtime_error("observer");
+        }
+      }
+    };
+    for (Thrower t : { Thrower{ 0.355, true }, Thrower{ 0.39, true } })
+    {
+      const char* in = t.From < 0.38 ? "the activation" : "the gray ranges";
+      vtkNew<vtkCallbackCommand> thrower;
+      thrower->SetCallback(&Thrower::Call);
+      thrower->SetClientData(&t);
+      const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, thrower);
+      v.Image->Modified();
+      bool thrown = false;
+      try
+      {
+        r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut);
+      }
+      catch (const std::runtime_error&)
+      {
+        thrown = true;
+      }
+      r.Mapper->RemoveObserver(tag);
+      EXPECT(thrown && !t.Armed, "an exception of a progress observer in %s comes out", in);
+      log.Clear();
+      EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 && bytesOf(resumed) == bytesOf(full) &&
+          !log.Progress.empty() && std::fabs(log.Progress[0] - 0.15) < 1e-12,
+        "after an exception in %s the next frame activates the cells again (first report %g, not 0.15) and "
+        "renders the same image",
+        in, log.Progress.empty() ? -1.0 : log.Progress[0]);
+    }
     r.Mapper->SetNumberOfThreads(0);
     std::printf("%-48s %zu progress events; aborted after the first; a rebuild reports %ld\n", "progress and abort",
       events, rebuilding);
