@@ -288,6 +288,43 @@ std::string ImageBytes(vtkImageData* image)
   return bytes;
 }
 
+/// A frame with a ProgressEvent observer that throws once, at the first report in (Lo, Hi):
+/// whether the exception came out of RenderToImage (and the observer fired).
+bool ThrowsOutOfFrame(Renderer& r, int size, double lo, double hi)
+{
+  struct Thrower
+  {
+    double Lo, Hi;
+    bool Armed;
+    static void Call(vtkObject*, unsigned long, void* data, void* call)
+    {
+      const double f = *static_cast<double*>(call);
+      Thrower& t = *static_cast<Thrower*>(data);
+      if (t.Armed && f > t.Lo && f < t.Hi)
+      {
+        t.Armed = false;
+        throw std::runtime_error("observer");
+      }
+    }
+  } t{ lo, hi, true };
+  vtkNew<vtkCallbackCommand> thrower;
+  thrower->SetCallback(&Thrower::Call);
+  thrower->SetClientData(&t);
+  const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, thrower);
+  bool thrown = false;
+  try
+  {
+    vtkNew<vtkImageData> image;
+    r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, image);
+  }
+  catch (const std::runtime_error&)
+  {
+    thrown = true;
+  }
+  r.Mapper->RemoveObserver(tag);
+  return thrown && !t.Armed;
+}
+
 void CheckSphere(Renderer& r, const Volume& v, const std::string& what, double bound, int minHits = 150)
 {
   const vtkMTimeType mtime = v.Image->GetMTime();
@@ -529,43 +566,14 @@ void CompactionAborts()
   // the frame, and the next frame (on the same, unmodified data) reads the labels again. (A
   // throw in the range, after a frame that had compacted the labels, left that frame's range
   // of ranks over the raw labels: the next frame read the object lookup beyond its end.)
-  struct Thrower
-  {
-    double Lo, Hi;
-    bool Armed;
-    static void Call(vtkObject*, unsigned long, void* data, void* call)
-    {
-      const double f = *static_cast<double*>(call);
-      Thrower& t = *static_cast<Thrower*>(data);
-      if (t.Armed && f > t.Lo && f < t.Hi)
-      {
-        t.Armed = false;
-        throw std::runtime_error("observer");
-      }
-    }
-  };
   r.Mapper->SetNumberOfThreads(1);
-  for (Thrower t : { Thrower{ 0.07, 0.08, true }, Thrower{ 0.08, 0.09, true } })
+  for (double lo : { 0.07, 0.08 })
   {
-    vtkNew<vtkCallbackCommand> thrower;
-    thrower->SetCallback(&Thrower::Call);
-    thrower->SetClientData(&t);
-    const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, thrower);
     v.Image->Modified();
-    bool thrown = false;
-    try
-    {
-      vtkNew<vtkImageData> image;
-      r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, image);
-    }
-    catch (const std::runtime_error&)
-    {
-      thrown = true;
-    }
-    const char* where = t.Lo < 0.075 ? "range" : "distinct values";
-    EXPECT(thrown && !t.Armed, "an exception of a progress observer in the labels' %s comes out", where);
-    r.Mapper->RemoveObserver(tag);
-    same(1, t.Lo < 0.075 ? "after an exception in the range" : "after an exception in the distinct values");
+    const char* where = lo < 0.075 ? "range" : "distinct values";
+    EXPECT(ThrowsOutOfFrame(r, 48, lo, lo + 0.01), "an exception of a progress observer in the labels' %s comes out",
+      where);
+    same(1, lo < 0.075 ? "after an exception in the range" : "after an exception in the distinct values");
   }
   std::printf("%-48s the image of dense labels; stops, an exception\n", "240 labels -2^30 + 4096 k (ranks)");
 }
@@ -1417,39 +1425,11 @@ int TestAttributedVolumeMapperStability(int, char*[])
     // An exception of a progress observer in the activation (its first report, 0.36) or in the
     // gray ranges (0.5) after a change of the data: out of the frame, and the next frame, on
     // the same data, makes the table's part again and renders the same image.
-    struct Thrower
+    for (const std::pair<double, double>& at : { std::make_pair(0.355, 0.365), std::make_pair(0.49, 0.51) })
     {
-      double From;
-      bool Armed;
-      static void Call(vtkObject*, unsigned long, void* data, void* call)
-      {
-        Thrower& t = *static_cast<Thrower*>(data);
-        if (t.Armed && *static_cast<double*>(call) >= t.From)
-        {
-          t.Armed = false;
-          throw std::runtime_error("observer");
-        }
-      }
-    };
-    for (Thrower t : { Thrower{ 0.355, true }, Thrower{ 0.39, true } })
-    {
-      const char* in = t.From < 0.38 ? "the activation" : "the gray ranges";
-      vtkNew<vtkCallbackCommand> thrower;
-      thrower->SetCallback(&Thrower::Call);
-      thrower->SetClientData(&t);
-      const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, thrower);
+      const char* in = at.first < 0.38 ? "the activation" : "the gray ranges";
       v.Image->Modified();
-      bool thrown = false;
-      try
-      {
-        r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, cut);
-      }
-      catch (const std::runtime_error&)
-      {
-        thrown = true;
-      }
-      r.Mapper->RemoveObserver(tag);
-      EXPECT(thrown && !t.Armed, "an exception of a progress observer in %s comes out", in);
+      EXPECT(ThrowsOutOfFrame(r, size, at.first, at.second), "an exception of a progress observer in %s comes out", in);
       log.Clear();
       EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 && bytesOf(resumed) == bytesOf(full) &&
           !log.Progress.empty() && std::fabs(log.Progress[0] - 0.15) < 1e-12,
