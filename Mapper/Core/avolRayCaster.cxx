@@ -468,6 +468,9 @@ std::string RayCaster::Prepare(const Frame& frame)
     const Parallelism ranges = this->Par.Part(activated, 1.0);
     if (rangesChanged)
     {
+      // RangesFor names the key OwnRanges hold: none while they are made (a stop or an
+      // observer's exception leaves them half made).
+      this->RangesFor.clear();
       const double nan = std::numeric_limits<double>::quiet_NaN();
       this->OwnRanges.assign(withPlaceholder.size(), std::array<double, 2>{ nan, nan });
       for (int v = 0; v < frame.NumberOfVolumes; ++v)
@@ -487,7 +490,6 @@ std::string RayCaster::Prepare(const Frame& frame)
         {
           // The scan of the data is complete and kept: the next Prepare makes the table's
           // part again, these ranges included.
-          this->RangesFor.clear();
           return Aborted;
         }
       }

@@ -740,6 +740,62 @@ TEST(Sphere, ColourChangesKeepTheAccelerationStructures)
   EXPECT_EQ(rc.GetDataBuilds(), 2);
 }
 
+TEST(Sphere, TheTablesPartStoppedOrThrownIsMadeAgain)
+{
+  // A table whose labels changed (an object of a label the data lacks) has its gray ranges made
+  // again; stopped in its activation or in those ranges, or left by an exception of the
+  // progress callback there, it leaves the ranges half made. The next Prepare, of the table
+  // before, must make them again: the same ranges, tolerances and image as at first. (The
+  // key of the ranges once named them until the ranges were complete: after an exception,
+  // the table before found its key and kept NaN ranges.) No data change: the activation
+  // reports up to 0.25, the ranges the rest.
+  SphereScene scene;
+  RayCaster rc;
+  const Frame f = scene.View(32);
+  ASSERT_EQ(rc.Prepare(f), "");
+  const std::vector<std::array<double, 2>> ranges = rc.OwnRanges;
+  const std::vector<double> widths = rc.ToleranceWidths;
+  const Image first = avol::test::Render(rc);
+  ASSERT_GE(ranges.size(), 2u);
+  ASSERT_TRUE(std::isfinite(ranges[1][0]) && std::isfinite(ranges[1][1]));
+  Frame other = f;
+  other.Objects.push_back(Threshold(7, 0, 255));
+  struct Case
+  {
+    const char* Where;
+    double From; // the first report at or beyond it stops or throws
+    bool Throws;
+  };
+  for (const Case& c : { Case{ "the activation", 0.0, false }, Case{ "the gray ranges", 0.3, false },
+         Case{ "the activation", 0.0, true }, Case{ "the gray ranges", 0.3, true } })
+  {
+    Parallelism par;
+    bool reached = false;
+    par.Progress = [&](double at) {
+      if (at < c.From)
+        return true;
+      reached = true;
+      if (c.Throws)
+        throw std::runtime_error("observer");
+      return false;
+    };
+    rc.SetParallelism(par);
+    if (c.Throws)
+      EXPECT_THROW(rc.Prepare(other), std::runtime_error) << c.Where;
+    else
+      EXPECT_EQ(rc.Prepare(other), RayCaster::Aborted) << c.Where;
+    EXPECT_TRUE(reached) << c.Where;
+    rc.SetParallelism(Parallelism());
+    ASSERT_EQ(rc.Prepare(f), "") << c.Where;
+    ASSERT_EQ(rc.OwnRanges.size(), ranges.size());
+    for (std::size_t o = 1; o < ranges.size(); ++o)
+      EXPECT_TRUE(rc.OwnRanges[o] == ranges[o]) << c.Where << (c.Throws ? ", thrown" : ", stopped") << ": object " << o
+                                                << "'s range " << rc.OwnRanges[o][0] << " .. " << rc.OwnRanges[o][1];
+    EXPECT_EQ(rc.ToleranceWidths, widths) << c.Where;
+    ExpectSameImage(avol::test::Render(rc), first);
+  }
+}
+
 TEST(Sphere, ClassicalModesClassifyEachObjectOnItsOwnVolume)
 {
   // The sphere's object is classified on a second volume; the first holds nothing in its

@@ -1437,6 +1437,16 @@ int TestAttributedVolumeMapperStability(int, char*[])
         "renders the same image",
         in, log.Progress.empty() ? -1.0 : log.Progress[0]);
     }
+    // The same in the gray ranges of a table whose labels changed (an object of a label the data
+    // lacks: activation 0.15 to 0.2, the ranges 0.5); the table before then renders its image.
+    // (Half-made ranges change only tolerances, not this image: the core test
+    // Sphere.TheTablesPartStoppedOrThrownIsMadeAgain checks the ranges themselves.)
+    r.Table->SetObject(2, "absent", 0, 1000, 0.2, 0.4, 0.9);
+    EXPECT(ThrowsOutOfFrame(r, size, 0.49, 0.51),
+      "an exception of a progress observer in the gray ranges of a changed table comes out");
+    r.Table->RemoveObject(2);
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, size, size, resumed) == 1 && bytesOf(resumed) == bytesOf(full),
+      "the table before renders its image again after the exception");
     r.Mapper->SetNumberOfThreads(0);
     std::printf("%-48s %zu progress events; aborted after the first; a rebuild reports %ld\n", "progress and abort",
       events, rebuilding);
