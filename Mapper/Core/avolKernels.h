@@ -500,19 +500,46 @@ private:
           here = HeldCell{ ci, bits, this->RC.Cells.UniformLabel(ci) };
         }
         const std::uint64_t bits = here.Bits;
-        if (!prev && j >= 0)
-        {
-          prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
-        }
-        if (this->Fine && !Bit(bits, c))
+        if (this->Fine && !Bit(bits, c.Base))
         {
           // No object can classify in this interpolation cell: the sample is class 0, exactly;
           // it is located only if the next sample needs it (rule 1, the surface between them).
-          Defer(*cur, p, c.Base);
-          ++st.EmptySamples;
+          // So are the lattice samples after it in this macro-cell's interpolation cells whose
+          // bits are 0: the specialized kernels take them in a tight run and keep only the last
+          // one (deferred); the reference kernel takes each in turn, which the tests compare.
+          std::int64_t last = j;
+          dvec3 q = p;
+          int qb[3] = { c.Base[0], c.Base[1], c.Base[2] };
+          if (!std::is_same<Features, Generic>::value && j >= 0)
+          {
+            for (std::int64_t n = j + 1; n <= jEnd; ++n)
+            {
+              const double tn = double(k0 + n) * this->Dt; // (SampleT's)
+              const dvec3 r = ray.Origin + tn * ray.Dir;
+              int rb[3];
+              LocateBaseInside(r, this->CellHi, rb);
+              if (!SameMacroCell(rb, cell) || Bit(bits, rb))
+              {
+                break;
+              }
+              last = n;
+              q = r;
+              qb[0] = rb[0];
+              qb[1] = rb[1];
+              qb[2] = rb[2];
+            }
+          }
+          Defer(*cur, q, qb);
+          st.EmptySamples += std::uint64_t(last - j + 1);
           prev = cur;
           cur = cur == &a ? &b : &a;
+          j = last;
           continue;
+        }
+        if (!prev && j >= 0)
+        {
+          // (After the test above: an empty sample needs no sample before it.)
+          prev = this->WarmUp(ray, seg, j, k0, jEnd, a, b, cur, clock, st);
         }
         if (prev && !prev->Located)
         {
@@ -549,13 +576,21 @@ private:
 
   /// Whether an object of the table (drawn or hidden) may classify in interpolation cell c,
   /// from its macro-cell's bits.
-  static bool Bit(std::uint64_t bits, const Cell& c)
+  static bool Bit(std::uint64_t bits, const int base[3])
   {
     constexpr int S = MacroCells::Size;
     static_assert(S * S * S == 64, "one 64-bit word per macro-cell");
     // Base voxels are never negative: unsigned division and remainder are shifts and masks.
-    const unsigned x = unsigned(c.Base[0]) % S, y = unsigned(c.Base[1]) % S, z = unsigned(c.Base[2]) % S;
+    const unsigned x = unsigned(base[0]) % S, y = unsigned(base[1]) % S, z = unsigned(base[2]) % S;
     return (bits >> (x + S * y + S * S * z)) & 1u;
+  }
+
+  /// Whether base voxel `base` lies in macro-cell `cell`.
+  static bool SameMacroCell(const int base[3], const int cell[3])
+  {
+    constexpr unsigned S = MacroCells::Size;
+    return (unsigned(base[0]) / S == unsigned(cell[0])) & (unsigned(base[1]) / S == unsigned(cell[1])) &
+      (unsigned(base[2]) / S == unsigned(cell[2]));
   }
 
   /// The macro-cell of an interpolation cell.
@@ -569,7 +604,7 @@ private:
 
   bool Classifiable(const int cell[3], const Cell& c) const
   {
-    return Bit(this->CellBits(this->RC.Cells.Index(cell), cell), c);
+    return Bit(this->CellBits(this->RC.Cells.Index(cell), cell), c.Base);
   }
 
   /// The classifiable bits of a macro-cell's interpolation cells: 0 where no object whose
