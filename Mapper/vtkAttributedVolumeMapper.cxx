@@ -2197,7 +2197,6 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   out.Position = impl.Position.data();
   out.Normal = impl.Normal.data();
   out.Label = impl.Label.data();
-  out.HitsOnly = true; // (Pick reads them only where Depth < 1)
   vtkNew<vtkTimerLog> timer;
   timer->StartTimer();
   impl.Begin(this);
@@ -2262,12 +2261,10 @@ int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double di
   const int i = std::min(int(u * impl.DrawnSize[0]), impl.DrawnSize[0] - 1);
   const int j = std::min(int(w * impl.DrawnSize[1]), impl.DrawnSize[1] - 1);
   const std::size_t p = std::size_t(j) * impl.DrawnSize[0] + i;
-  // Label, Position and Normal are those of the frame's surface where Depth < 1, and of an
-  // earlier frame elsewhere (the frame writes them only where it found a surface).
+  this->PickedLabel = impl.Label[p];
   this->PickedHit = impl.Depth[p] < 1.f;
   if (this->PickedHit)
   {
-    this->PickedLabel = impl.Label[p];
     for (int k = 0; k < 3; ++k)
     {
       this->PickedPosition[k] = impl.Position[3 * p + k];

@@ -261,10 +261,6 @@ struct Buffers
   float* Normal = nullptr;        // world unit normal toward the viewer (0 where none)
   std::int32_t* Label = nullptr;  // label value of the hit object; 0 where none
   float* Depth = nullptr;         // window depth in [0,1]; 1 where none
-  // Position, Normal and Label written only where a ray found a surface (Depth < 1), and left
-  // as they were elsewhere: for a reader that looks at them only there (the window's frame,
-  // kept for Pick), which spares most of a frame's writes (background pixels' 40 bytes).
-  bool HitsOnly = false;
 };
 
 /// Per-frame counters, summed over tiles in tile order (deterministic).

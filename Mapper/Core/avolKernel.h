@@ -561,14 +561,6 @@ struct PixelResult
         }
       }
     }
-    if (out.HitsOnly && !this->Hit)
-    {
-      if (out.Depth)
-      {
-        out.Depth[pixel] = this->Depth;
-      }
-      return;
-    }
     if (out.Position)
     {
       double* p = out.Position + 3 * pixel;

@@ -16,7 +16,6 @@
 #include <atomic>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <random>
 #include <set>
@@ -719,42 +718,6 @@ TEST(Sphere, SpecializedKernelsEqualTheReference)
       ExpectSameImage(fast, ref, 1e-5);
     }
   }
-}
-
-TEST(Sphere, HitsOnlyWritesTheSurfacesAttributesAndLeavesTheRest)
-{
-  // Buffers::HitsOnly (the window's frame): Position, Normal and Label only where a ray found a
-  // surface, equal to a full frame's there; every other pixel keeps what it held; Color and
-  // Depth everywhere.
-  SphereScene scene;
-  RayCaster rc;
-  ASSERT_EQ(rc.Prepare(scene.View(48)), "");
-  const Image full = avol::test::Render(rc);
-  Image sparse;
-  Buffers b = sparse.Bind(full.Width, full.Height);
-  std::fill(sparse.Position.begin(), sparse.Position.end(), -7.0);
-  std::fill(sparse.Normal.begin(), sparse.Normal.end(), -7.f);
-  std::fill(sparse.Label.begin(), sparse.Label.end(), -7);
-  std::fill(sparse.Depth.begin(), sparse.Depth.end(), -7.f);
-  b.HitsOnly = true;
-  rc.RenderTile(Tile{ 0, 0, full.Width, full.Height }, b, sparse.Stats);
-  int hits = 0, misses = 0;
-  for (std::size_t p = 0; p < full.Depth.size(); ++p)
-  {
-    ASSERT_EQ(sparse.Depth[p], full.Depth[p]) << p;
-    ASSERT_EQ(std::memcmp(&sparse.Color[4 * p], &full.Color[4 * p], 4), 0) << p;
-    const bool hit = full.Depth[p] < 1.f;
-    hits += hit;
-    misses += !hit;
-    EXPECT_EQ(sparse.Label[p], hit ? full.Label[p] : -7) << p;
-    for (int k = 0; k < 3; ++k)
-    {
-      EXPECT_EQ(sparse.Position[3 * p + k], hit ? full.Position[3 * p + k] : -7.0) << p;
-      EXPECT_EQ(sparse.Normal[3 * p + k], hit ? full.Normal[3 * p + k] : -7.f) << p;
-    }
-  }
-  EXPECT_GT(hits, 100);
-  EXPECT_GT(misses, 100);
 }
 
 TEST(Sphere, ColourChangesKeepTheAccelerationStructures)

@@ -166,14 +166,6 @@ int TestAttributedVolumeMapperPick(int, char*[])
   const int cut = mapper->Pick(ren, 100, 80);
   std::printf("centre pixel through the clipping plane: label %d (%s)\n", cut, mapper->GetPickedName());
   Check(cut == 3, "through the clipping plane: the core's cut face");
-  // The plane beyond the volume: the frame finds no surface, and the centre pixel, which held
-  // the core's cut face in the frame before, picks nothing (the window's frame writes Label,
-  // Position and Normal only where a ray found a surface: Pick must not read them elsewhere).
-  plane->SetOrigin(c[0] + 1e3 * d[0], c[1] + 1e3 * d[1], c[2] + 1e3 * d[2]);
-  win->Render();
-  Check(mapper->Pick(ren, 100, 80) == 0 && !mapper->GetPickedHit() && std::strlen(mapper->GetPickedName()) == 0 &&
-      mapper->GetPickedPosition()[0] == 0 && mapper->GetPickedNormal()[0] == 0,
-    "all clipped: the centre pixel picks nothing, not the frame before's cut face");
   mapper->RemoveAllClippingPlanes();
 
   // Interactive level of detail: at 1e5 frames per second asked, the resolution drops to the
