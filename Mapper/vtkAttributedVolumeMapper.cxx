@@ -83,6 +83,12 @@ avol::dmat4 ToGlm(vtkMatrix4x4* m)
 /// more each (a few milliseconds; smaller arrays are cut into one piece per thread), after each
 /// of which a change of a large array reports its progress and can be stopped.
 constexpr vtkIdType ArrayGrain = vtkIdType(1) << 21;
+/// Values per piece of the sparse labels' passes (Compact): their distinct values (a sort) and
+/// their ranks (a binary search among up to 2^24 values each), some 30 ms for 2^18 random
+/// labels (runs of one label are quicker). ArrayGrain's pieces took a second there.
+constexpr vtkIdType LabelGrain = vtkIdType(1) << 18;
+/// Values per chunk of the sparse labels' merge (Compact): a fraction of a millisecond.
+constexpr std::size_t MergeGrain = std::size_t(1) << 15;
 
 /// Whether value v counts for a range: not NaN, and finite if `finite` (as vtkDataArray's
 /// GetRange and GetFiniteRange).
@@ -356,13 +362,13 @@ struct ArrayView
   /// Labels whose values span too much for a dense lookup table become the index of their
   /// value among the distinct values of the map. In pieces on the frame's threads, reported
   /// (0.4, 0.1 and 0.5 of the share) and stoppable: each piece's distinct values, their union
-  /// (pairs of lists merged, in rounds), then every label's rank.
+  /// (pairs of lists merged in rounds, by chunks of MergeGrain values), then every label's rank.
   Compaction Compact(std::size_t maxDistinct, const avol::Parallelism& threads)
   {
     vtkDataArray* source = this->Source;
     const vtkIdType n = source->GetNumberOfTuples();
     const avol::Parallelism own = ThreadsFor(source, threads);
-    int lists = PiecesOf(n, own);
+    int lists = own.FinePieces(n, LabelGrain);
     std::vector<std::vector<std::int64_t>> distinct(static_cast<std::size_t>(lists));
     if (!ForPieces(n, lists, own.Part(0.0, 0.4), [&distinct, source](int k, vtkIdType begin, vtkIdType end) {
           DispatchArray(source, DistinctWorker(), begin, end, distinct[std::size_t(k)]);
@@ -377,28 +383,74 @@ struct ArrayView
     }
     for (int round = 0; lists > 1; ++round)
     {
-      // List 2p and list 2p + 1 become list p (an odd last one moves on as it is).
+      // List 2p and list 2p + 1 become list p (an odd last one moves on as it is). Each pair's
+      // union in chunks of about MergeGrain values, split at values of its first list (chunk c
+      // takes both lists' values in [split c, split c + 1)), then copied together: the last
+      // rounds of long lists report and stop by chunks too, not after one long merge.
       const int pairs = lists / 2;
-      std::atomic<bool> tooMany(false);
-      const avol::Parallelism part = own.Part(0.4 + 0.1 * round / rounds, 0.4 + 0.1 * (round + 1) / rounds);
-      if (!part.ForReporting(pairs, [&distinct, &tooMany, maxDistinct](int p) {
-            std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
-            std::vector<std::int64_t> b = std::move(distinct[std::size_t(2 * p + 1)]);
-            std::vector<std::int64_t> both;
-            both.reserve(a.size() + b.size());
-            std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
-            a = std::move(both);
-            if (a.size() > maxDistinct)
-            {
-              tooMany = true;
-            }
+      std::vector<std::vector<std::int64_t>> splits(static_cast<std::size_t>(pairs));
+      std::vector<int> firstChunk(static_cast<std::size_t>(pairs) + 1, 0);
+      for (int p = 0; p < pairs; ++p)
+      {
+        const std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
+        const std::size_t total = a.size() + distinct[std::size_t(2 * p + 1)].size();
+        const std::size_t chunks = std::max<std::size_t>(1, std::min(a.size(), total / MergeGrain));
+        for (std::size_t c = 1; c < chunks; ++c)
+        {
+          splits[std::size_t(p)].push_back(a[c * a.size() / chunks]); // (increasing: a is)
+        }
+        firstChunk[std::size_t(p) + 1] = firstChunk[std::size_t(p)] + int(chunks);
+      }
+      const int chunks = firstChunk[std::size_t(pairs)];
+      std::vector<std::vector<std::int64_t>> unions(static_cast<std::size_t>(chunks));
+      auto pairOf = [&firstChunk](int chunk) {
+        return int(std::upper_bound(firstChunk.begin(), firstChunk.end(), chunk) - firstChunk.begin()) - 1;
+      };
+      const double lo = 0.4 + 0.1 * round / rounds, hi = 0.4 + 0.1 * (round + 1) / rounds;
+      if (!own.Part(lo, lo + 0.8 * (hi - lo)).ForReporting(chunks, [&](int chunk) {
+            const int p = pairOf(chunk), c = chunk - firstChunk[std::size_t(p)];
+            const std::vector<std::int64_t>& split = splits[std::size_t(p)];
+            const std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
+            const std::vector<std::int64_t>& b = distinct[std::size_t(2 * p + 1)];
+            auto bounds = [&](const std::vector<std::int64_t>& x) {
+              const auto begin = c == 0 ? x.begin() : std::lower_bound(x.begin(), x.end(), split[std::size_t(c - 1)]);
+              const auto end =
+                std::size_t(c) == split.size() ? x.end() : std::lower_bound(begin, x.end(), split[std::size_t(c)]);
+              return std::make_pair(begin, end);
+            };
+            const auto ra = bounds(a), rb = bounds(b);
+            std::vector<std::int64_t>& out = unions[std::size_t(chunk)];
+            out.reserve(std::size_t((ra.second - ra.first) + (rb.second - rb.first)));
+            std::set_union(ra.first, ra.second, rb.first, rb.second, std::back_inserter(out));
           }))
       {
         return Compaction::Stopped;
       }
-      if (tooMany)
+      // Each pair's list in place of its first: at chunk offsets, by chunks.
+      std::vector<std::size_t> offset(static_cast<std::size_t>(chunks), 0);
+      for (int p = 0; p < pairs; ++p)
       {
-        return Compaction::TooManyLabels;
+        std::size_t size = 0;
+        for (int c = firstChunk[std::size_t(p)]; c < firstChunk[std::size_t(p) + 1]; ++c)
+        {
+          offset[std::size_t(c)] = size;
+          size += unions[std::size_t(c)].size();
+        }
+        if (size > maxDistinct)
+        {
+          return Compaction::TooManyLabels;
+        }
+        distinct[std::size_t(2 * p)].assign(size, 0);
+        distinct[std::size_t(2 * p + 1)] = std::vector<std::int64_t>();
+      }
+      if (!own.Part(lo + 0.8 * (hi - lo), hi).ForReporting(chunks, [&](int chunk) {
+            std::vector<std::int64_t>& from = unions[std::size_t(chunk)];
+            std::vector<std::int64_t>& to = distinct[std::size_t(2 * pairOf(chunk))];
+            std::copy(from.begin(), from.end(), to.begin() + std::ptrdiff_t(offset[std::size_t(chunk)]));
+            from = std::vector<std::int64_t>();
+          }))
+      {
+        return Compaction::Stopped;
       }
       for (int p = 1; p < pairs; ++p) // (list 0 stays: a vector moved onto itself is emptied)
       {
@@ -418,7 +470,7 @@ struct ArrayView
     vtkSmartPointer<vtkIntArray> copy = vtkSmartPointer<vtkIntArray>::New();
     copy->SetNumberOfTuples(n);
     int* out = copy->GetPointer(0);
-    if (!ForPieces(n, PiecesOf(n, own), own.Part(0.5, 1.0), [&ranks, source, out](int, vtkIdType begin, vtkIdType end) {
+    if (!ForPieces(n, own.FinePieces(n, LabelGrain), own.Part(0.5, 1.0), [&ranks, source, out](int, vtkIdType begin, vtkIdType end) {
           DispatchArray(source, RankWorker(), begin, end, ranks, out);
         }))
     {

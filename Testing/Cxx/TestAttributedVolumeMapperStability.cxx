@@ -458,7 +458,7 @@ void ConversionAborts()
 // Label values spanning more than 2^24 (a dense lookup would be too large) are read as their
 // ranks among the map's distinct values: in pieces, reported and stoppable. 240 sparse labels
 // -2^30 + 4096 k inside the sphere, k = 10 z + x % 10 (two pieces hold different ones), each
-// in the table: the image of the same map with labels 1 + k (but for the Label image, which
+// in the table, and about 13 000 others outside, between them, in none: the image of the same map with labels 1 + k (but for the Label image, which
 // reports the values themselves), with one thread and with two (whose pieces' values are
 // merged). One thread, arrays of one piece: the gray values' range reports 0.025, the labels'
 // range 0.075, their distinct values 0.085 and their ranks 0.1. A stop in either pass (and one
@@ -478,6 +478,12 @@ void CompactionAborts()
     {
       denseLabels->SetValue(p, static_cast<unsigned char>(1 + k));
       labels->SetValue(p, first + stride * k);
+    }
+    else if (p > 0)
+    {
+      // Outside, labels of no object, each once, between the objects' (the merge's chunks
+      // split among them): 0 in the dense map. (Voxel 0 keeps label 0: the values span 2^30.)
+      labels->SetValue(p, first + stride * int(p % count) + 1 + int(p / count));
     }
   }
   auto show = [&](Renderer& r, vtkImageData* image, bool sparse) {
@@ -562,6 +568,20 @@ void CompactionAborts()
     log.Progress.empty() ? -1.0 : log.Progress.back());
   log.Clear();
   same(2, "after a stop");
+  // Two threads: a stop in the merge of the two pieces' distinct values, which reports its
+  // chunks' unions (the labels' share 0.4-0.48, 0.085-0.087 of the frame), then their copy (up
+  // to 0.0875): before, one report at the merge's end (0.0875). (CompactionMergeReports: the
+  // chunks one by one.)
+  v.Image->Modified();
+  log.Clear();
+  log.Abort = true;
+  log.AbortFrom = 0.0851;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut) == 0 && r.Errors->Errors == 0 &&
+      !log.Progress.empty() && log.Progress.back() > 0.085 && log.Progress.back() <= 0.087 + 1e-12,
+    "two threads: a frame stopped in the merge of the labels' distinct values returns 0 (the last report %g)",
+    log.Progress.empty() ? -1.0 : log.Progress.back());
+  log.Clear();
+  same(2, "after a stop in the merge");
   // An exception of a progress observer in the labels' range or their distinct values: out of
   // the frame, and the next frame (on the same, unmodified data) reads the labels again. (A
   // throw in the range, after a frame that had compacted the labels, left that frame's range
@@ -576,6 +596,53 @@ void CompactionAborts()
     same(1, lo < 0.075 ? "after an exception in the range" : "after an exception in the distinct values");
   }
   std::printf("%-48s the image of dense labels; stops, an exception\n", "240 labels -2^30 + 4096 k (ranks)");
+}
+
+// The merge of the sparse labels' distinct values reports chunk by chunk. 81^3 voxels, each of
+// its own label -2^30 + 64 p + 1 but for the sphere's 3 table labels: one thread, two pieces of
+// the array (2^18 values or more each), whose some 490 000 distinct values are merged in chunks of
+// 2^15 (14). The merge's unions report 0.085 + 0.002 c / chunks of the frame, their copy the rest
+// up to 0.0875: a stop at 0.0851 ends the frame at the first chunk's report, within the first
+// eighth. The next frame, on the same data, renders the image of one never stopped.
+void CompactionMergeReports()
+{
+  const int n = 81, first = -(1 << 30);
+  vtkNew<vtkUnsignedCharArray> gray;
+  vtkNew<vtkIntArray> labels;
+  Volume v(n, n, n, 20, gray, labels, 0, 200, 1);
+  for (vtkIdType p = 0; p < labels->GetNumberOfTuples(); ++p)
+  {
+    const int label = labels->GetValue(p) ? first + 64 * int(p % 3) : first + 64 * int(p) + 1;
+    labels->SetValue(p, label);
+  }
+  Renderer r;
+  for (int k = 0; k < 3; ++k)
+    r.Table->SetObject(first + 64 * k, "l", 100, 200, 1, 0.8 - 0.2 * k, 0.6);
+  r.Mapper->SetInputDataObject(v.Image);
+  r.Look(v.Image);
+  r.Mapper->SetNumberOfThreads(1);
+  vtkNew<vtkImageData> whole;
+  const bool drawn = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, whole) == 1;
+  vtkDataArray* drawnLabels = drawn ? whole->GetPointData()->GetArray("Label") : nullptr;
+  std::set<double> seen;
+  for (vtkIdType p = 0; drawnLabels && p < drawnLabels->GetNumberOfValues(); ++p)
+    seen.insert(drawnLabels->GetComponent(p, 0));
+  EXPECT(drawn && seen.size() == 4 && r.Errors->Errors == 0, "81^3 labels of their own: the 3 objects drawn (%zu labels seen)",
+    seen.size());
+  avol::vtktest::FrameEvents log(r.Mapper);
+  v.Image->Modified();
+  log.Abort = true;
+  log.AbortFrom = 0.0851;
+  vtkNew<vtkImageData> cut;
+  const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut);
+  const double last = log.Progress.empty() ? -1.0 : log.Progress.back();
+  EXPECT(got == 0 && r.Errors->Errors == 0 && last > 0.0851 && last <= 0.085 + 0.002 / 8,
+    "a stop in the merge of the labels' distinct values ends the frame at its first chunk (the last report %.9g)", last);
+  log.Clear();
+  vtkNew<vtkImageData> again;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, again) == 1 && drawn && ImageBytes(again) == ImageBytes(whole),
+    "after a stop in the merge the next frame renders the same image");
+  std::printf("%-48s the merge reports by chunks; a stop there\n", "81^3 labels of their own (ranks)");
 }
 
 } // namespace
@@ -598,6 +665,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   AllNaN();
   ConversionAborts();
   CompactionAborts();
+  CompactionMergeReports();
 
   FullRange<vtkUnsignedCharArray>("unsigned char");
   FullRange<vtkSignedCharArray>("signed char");
