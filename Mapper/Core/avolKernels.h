@@ -574,8 +574,8 @@ private:
     return this->RC.Cells.CellBits(ci, [&] { return this->ComputeCellBits(cell); });
   }
 
-  /// Whether an object of the table (drawn or hidden) may classify in interpolation cell c,
-  /// from its macro-cell's bits.
+  /// Whether an object of the table (drawn or hidden) may classify in the interpolation cell
+  /// of base voxel `base`, from its macro-cell's bits.
   static bool Bit(std::uint64_t bits, const int base[3])
   {
     constexpr int S = MacroCells::Size;
