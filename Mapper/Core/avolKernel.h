@@ -42,6 +42,20 @@ struct Ray
   bool Clipped = false; // a clipping plane or cropping changed the interval
 };
 
+/// Row r of m (x, y, z, 1): glm's 4x4 product in its order of operations, so the same bits,
+/// for one row (glm's was not inlined: with the hit's world point and window depth it took
+/// 2.6 % of a head frame, and a depth needs two of its four rows).
+AVOL_INLINE double ApplyRow(const dmat4& m, int r, const dvec3& p)
+{
+  return (m[0][r] * p.x + m[1][r] * p.y) + (m[2][r] * p.z + m[3][r]);
+}
+
+/// m (p, 1) without its w: an affine transform of a point (index to world).
+AVOL_INLINE dvec3 TransformPoint(const dmat4& m, const dvec3& p)
+{
+  return dvec3(ApplyRow(m, 0, p), ApplyRow(m, 1, p), ApplyRow(m, 2, p));
+}
+
 inline dvec3 Unproject(const dmat4& m, double x, double y, double z)
 {
   const glm::dvec4 h = m * glm::dvec4(x, y, z, 1.0);
@@ -213,7 +227,9 @@ inline Ray MakeRay(const RayCaster& rc, int i, int j, const double lo[3], const 
 {
   const Frame& f = rc.F;
   Ray r;
-  const double x = 2.0 * (i + 0.5) / f.Width - 1.0, y = 2.0 * (j + 0.5) / f.Height - 1.0;
+  // (i + 0.5) 2 / Width - 1 with the frame's 2 / Width: no division per ray, and the same bits
+  // for a power-of-two size (the scale is exact).
+  const double x = (i + 0.5) * rc.PixelToNdc[0] - 1.0, y = (j + 0.5) * rc.PixelToNdc[1] - 1.0;
   // The near and far points from the frame's precomputed columns (RayCaster::RayW, RayI).
   const glm::dvec4 w = x * rc.RayW[0] + y * rc.RayW[1];
   const glm::dvec4 hn = w + rc.RayW[2], hf = w + rc.RayW[3];
@@ -262,8 +278,8 @@ inline Ray MakeShadowRay(const RayCaster& rc, const double lo[3], const double h
 /// Window depth in [0, 1] of a world point.
 inline float WindowDepth(const Frame& f, const dvec3& p)
 {
-  const glm::dvec4 h = f.Camera.WorldToNdc * glm::dvec4(p, 1.0);
-  const double z = 0.5 * (h.z / h.w) + 0.5;
+  const dmat4& m = f.Camera.WorldToNdc;
+  const double z = 0.5 * (ApplyRow(m, 2, p) / ApplyRow(m, 3, p)) + 0.5;
   return float(std::min(std::max(z, 0.0), 1.0));
 }
 

@@ -1053,7 +1053,7 @@ private:
     // Lit from both sides: a normal a little beyond the silhouette is turned toward the viewer
     // for the lighting and the shadows (the image is that of a viewer-facing normal).
     const vec3 facing = away > 0 ? -n : n;
-    const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
+    const dvec3 world = TransformPoint(f.IndexToWorld, x);
     const float* lit = nullptr;
     if (f.Settings.Shadows && !f.Lights.empty())
     {
@@ -1625,7 +1625,7 @@ private:
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);
         }
-        const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(x, 1.0));
+        const dvec3 world = TransformPoint(f.IndexToWorld, x);
         if (px.Add(this->RC, obj, obj.Color, world, n, ray, nullptr))
         {
           return true;
@@ -1758,7 +1758,7 @@ private:
           ++st.ZeroGradients;
           n = -vec3(ray.WorldDir);
         }
-        const dvec3 world = dvec3(f.IndexToWorld * glm::dvec4(p, 1.0));
+        const dvec3 world = TransformPoint(f.IndexToWorld, p);
         if (px.Add(this->RC, obj, obj.Color, world, n, ray, nullptr))
         {
           return true;

@@ -562,6 +562,8 @@ std::string RayCaster::Prepare(const Frame& frame)
   this->RayI[1] = n2i[1];
   this->RayI[2] = n2i[3] - n2i[2];
   this->RayI[3] = n2i[3] + n2i[2];
+  this->PixelToNdc[0] = 2.0 / frame.Width;
+  this->PixelToNdc[1] = 2.0 / frame.Height;
   // Gradients transform with the inverse transpose of index -> world.
   this->NormalMatrix = glm::transpose(dmat3(frame.WorldToIndex));
   for (int a = 0; a < 3; ++a)

@@ -108,6 +108,7 @@ public:
   /// points x W[0] + y W[1] + W[2] (near plane) and + W[3] (far plane), the same in index space
   /// with I (index -> world is affine: the same w).
   glm::dvec4 RayW[4], RayI[4];
+  double PixelToNdc[2] = { 1.0, 1.0 }; // 2 / Width, 2 / Height: pixel i's NDC x is (i + 0.5) of it - 1
   double VoxelSize = 1; // smallest voxel edge in world units
   unsigned char BackgroundBytes[4] = {}; // Frame::Background as the colour buffer stores it
   /// The image-space footprint of the active macro-cells (MacroCells::ActiveBoxes), per tile
