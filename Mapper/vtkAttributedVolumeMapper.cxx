@@ -40,6 +40,7 @@
 #include "vtkWeakPointer.h"
 
 #include "avolRayCaster.h"
+#include "avolSortedUnion.h"
 
 #include <algorithm>
 #include <array>
@@ -87,7 +88,8 @@ constexpr vtkIdType ArrayGrain = vtkIdType(1) << 21;
 /// their ranks (a binary search among up to 2^24 values each), some 30 ms for 2^18 random
 /// labels (runs of one label are quicker). ArrayGrain's pieces took a second there.
 constexpr vtkIdType LabelGrain = vtkIdType(1) << 18;
-/// Values per chunk of the sparse labels' merge (Compact): a fraction of a millisecond.
+/// At most this many values per chunk of the sparse labels' merge (Compact, UnionSplits): a fraction
+/// of a millisecond.
 constexpr std::size_t MergeGrain = std::size_t(1) << 15;
 
 /// Whether value v counts for a range: not NaN, and finite if `finite` (as vtkDataArray's
@@ -384,22 +386,17 @@ struct ArrayView
     for (int round = 0; lists > 1; ++round)
     {
       // List 2p and list 2p + 1 become list p (an odd last one moves on as it is). Each pair's
-      // union in chunks of about MergeGrain values, split at values of its first list (chunk c
-      // takes both lists' values in [split c, split c + 1)), then copied together: the last
-      // rounds of long lists report and stop by chunks too, not after one long merge.
+      // union in chunks of at most MergeGrain values (UnionSplits: cut at values of both lists),
+      // then copied together: the last rounds of long lists report and stop by chunks too, not
+      // after one long merge.
       const int pairs = lists / 2;
       std::vector<std::vector<std::int64_t>> splits(static_cast<std::size_t>(pairs));
       std::vector<int> firstChunk(static_cast<std::size_t>(pairs) + 1, 0);
       for (int p = 0; p < pairs; ++p)
       {
-        const std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
-        const std::size_t total = a.size() + distinct[std::size_t(2 * p + 1)].size();
-        const std::size_t chunks = std::max<std::size_t>(1, std::min(a.size(), total / MergeGrain));
-        for (std::size_t c = 1; c < chunks; ++c)
-        {
-          splits[std::size_t(p)].push_back(a[c * a.size() / chunks]); // (increasing: a is)
-        }
-        firstChunk[std::size_t(p) + 1] = firstChunk[std::size_t(p)] + int(chunks);
+        splits[std::size_t(p)] =
+          avol::UnionSplits(distinct[std::size_t(2 * p)], distinct[std::size_t(2 * p + 1)], MergeGrain);
+        firstChunk[std::size_t(p) + 1] = firstChunk[std::size_t(p)] + int(splits[std::size_t(p)].size()) + 1;
       }
       const int chunks = firstChunk[std::size_t(pairs)];
       std::vector<std::vector<std::int64_t>> unions(static_cast<std::size_t>(chunks));
@@ -408,20 +405,9 @@ struct ArrayView
       };
       const double lo = 0.4 + 0.1 * round / rounds, hi = 0.4 + 0.1 * (round + 1) / rounds;
       if (!own.Part(lo, lo + 0.8 * (hi - lo)).ForReporting(chunks, [&](int chunk) {
-            const int p = pairOf(chunk), c = chunk - firstChunk[std::size_t(p)];
-            const std::vector<std::int64_t>& split = splits[std::size_t(p)];
-            const std::vector<std::int64_t>& a = distinct[std::size_t(2 * p)];
-            const std::vector<std::int64_t>& b = distinct[std::size_t(2 * p + 1)];
-            auto bounds = [&](const std::vector<std::int64_t>& x) {
-              const auto begin = c == 0 ? x.begin() : std::lower_bound(x.begin(), x.end(), split[std::size_t(c - 1)]);
-              const auto end =
-                std::size_t(c) == split.size() ? x.end() : std::lower_bound(begin, x.end(), split[std::size_t(c)]);
-              return std::make_pair(begin, end);
-            };
-            const auto ra = bounds(a), rb = bounds(b);
-            std::vector<std::int64_t>& out = unions[std::size_t(chunk)];
-            out.reserve(std::size_t((ra.second - ra.first) + (rb.second - rb.first)));
-            std::set_union(ra.first, ra.second, rb.first, rb.second, std::back_inserter(out));
+            const int p = pairOf(chunk);
+            avol::UnionChunk(distinct[std::size_t(2 * p)], distinct[std::size_t(2 * p + 1)], splits[std::size_t(p)],
+              std::size_t(chunk - firstChunk[std::size_t(p)]), unions[std::size_t(chunk)]);
           }))
       {
         return Compaction::Stopped;

@@ -2,7 +2,7 @@
 # Testing/Core unit-tests it without VTK.
 set(sources avolMacroCells.cxx avolRayCaster.cxx avolPhantom.cxx
   avolKernelsUInt8.cxx avolKernelsInt16.cxx avolKernelsUInt16.cxx avolKernelsFloat32.cxx)
-add_library(avolcore STATIC ${sources} avolCore.h)
+add_library(avolcore STATIC ${sources} avolCore.h avolSortedUnion.h)
 # Hidden symbols: linked into the module's shared library, the kernels' calls to their helpers
 # are direct (not through the PLT, as interposable default-visibility symbols would be). A
 # program that links avolcore and the module holds two copies of the core, which is harmless as

@@ -5,7 +5,9 @@ ranks of its values among its distinct values; one whose values are dense (1 + k
 place. Both maps label the same sphere (R = 0.35 N) of an N^3 grid, every label is in the
 table, and the frames are 256^2 headless (RenderToImage). A third, "distinct", is the sparse map
 with every voxel outside the sphere a label of its own, -2^30 - p in random order, in no object:
-most of a grid's voxels as distinct values to sort, merge and rank. Prints, for each map, the median
+most of a grid's voxels as distinct values to sort, merge and rank. A fourth, "rising", has the
+same values in scan order, as connected-component labelling numbers its components: the pieces'
+lists are then disjoint, each beyond the one before. Prints, for each map, the median
 steady frame, what a frame after the labels' Modified() takes beyond it, and the longest time
 in that frame between two of the mapper's ProgressEvents (medians of --repeats, the maps
 alternated in one run).
@@ -38,6 +40,8 @@ def scene(n, kind, threads):
     outside = 0
     if kind == "distinct":
         outside = -FIRST - np.random.default_rng(1).permutation(n ** 3)  # (the values span 2^31)
+    elif kind == "rising":
+        outside = -FIRST + np.arange(n ** 3)
     labels = np.where(r <= 0.35 * n + 2, values, outside).astype(np.int32)
     image = vtkImageData()
     image.SetDimensions(n, n, n)
@@ -71,7 +75,7 @@ def main():
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    scenes = {name: scene(args.size, name, args.threads) for name in ("dense", "sparse", "distinct")}
+    scenes = {name: scene(args.size, name, args.threads) for name in ("dense", "sparse", "distinct", "rising")}
     steady = {name: [] for name in scenes}
     change = {name: [] for name in scenes}
     silence = {name: [] for name in scenes}

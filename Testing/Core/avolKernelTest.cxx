@@ -4,6 +4,7 @@
 #include "avolKernel.h"
 #include "avolRayCaster.h"
 #include "avolRootFind.h"
+#include "avolSortedUnion.h"
 #include "avolTestScenes.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <thread>
 #include <stdexcept>
 #include <functional>
+#include <numeric>
 #include <chrono>
 #include <atomic>
 #include <array>
@@ -269,6 +271,69 @@ TEST(RootFind, IllinoisOutOfStepsIsNoWorseThanTheLinearStep)
       const double error = std::fabs(il.S - r);
       EXPECT_LE(error, previous + 1e-15) << "root " << r << ", " << steps << " steps";
       previous = error;
+    }
+  }
+}
+
+// The sparse labels' merge (vtkAttributedVolumeMapper's Compact): the union of two sorted lists
+// of distinct values in chunks of at most `grain` values, for lists of every shape.
+TEST(SortedUnion, ChunksAreSmallAndMakeTheUnion)
+{
+  std::mt19937_64 rng(20261218);
+  auto sortedDistinct = [&rng](std::size_t n, std::int64_t lo, std::int64_t hi) {
+    std::uniform_int_distribution<std::int64_t> u(lo, hi);
+    std::vector<std::int64_t> x(n);
+    for (std::int64_t& v : x)
+      v = u(rng);
+    std::sort(x.begin(), x.end());
+    x.erase(std::unique(x.begin(), x.end()), x.end());
+    return x;
+  };
+  std::vector<std::int64_t> rising(70000);
+  std::iota(rising.begin(), rising.end(), std::int64_t(-(1 << 30)));
+  const std::vector<std::int64_t> low(rising.begin(), rising.begin() + 35000), high(rising.begin() + 35000, rising.end());
+  const std::vector<std::int64_t> random = sortedDistinct(60000, -1000000, 1000000);
+  struct Case
+  {
+    const char* Name;
+    std::vector<std::int64_t> A, B;
+  };
+  const std::vector<Case> cases = {
+    { "disjoint, rising labels (the second list beyond the first)", low, high },
+    { "disjoint, the other way", high, low },
+    { "one value and a long list", { 5 }, random },
+    { "a long list and none", random, {} },
+    { "none and a long list", {}, random },
+    { "both empty", {}, {} },
+    { "equal lists", random, random },
+    { "interleaved", sortedDistinct(50000, 0, 200000), sortedDistinct(50000, 0, 200000) },
+    { "short and long, overlapping", sortedDistinct(300, 0, 1000), sortedDistinct(80000, 0, 100000) },
+    { "every value of one in the other", low, rising },
+  };
+  for (const Case& k : cases)
+  {
+    for (std::size_t grain : { std::size_t(2), std::size_t(3), std::size_t(64), std::size_t(1) << 15 })
+    {
+      SCOPED_TRACE(std::string(k.Name) + ", grain " + std::to_string(grain));
+      const std::vector<std::int64_t> splits = avol::UnionSplits(k.A, k.B, grain);
+      ASSERT_TRUE(std::adjacent_find(splits.begin(), splits.end(), std::greater_equal<std::int64_t>()) == splits.end())
+        << "the cuts increase";
+      std::vector<std::int64_t> joined, expected;
+      std::size_t largest = 0;
+      // Chunks in reverse order, as threads may finish them: each is the same on its own.
+      std::vector<std::vector<std::int64_t>> chunks(splits.size() + 1);
+      for (std::size_t c = chunks.size(); c-- > 0;)
+      {
+        avol::UnionChunk(k.A, k.B, splits, c, chunks[c]);
+        largest = std::max(largest, chunks[c].size());
+      }
+      for (const std::vector<std::int64_t>& chunk : chunks)
+        joined.insert(joined.end(), chunk.begin(), chunk.end());
+      std::set_union(k.A.begin(), k.A.end(), k.B.begin(), k.B.end(), std::back_inserter(expected));
+      EXPECT_EQ(joined, expected);
+      EXPECT_LE(largest, grain) << "of " << expected.size() << " values";
+      // Not more chunks than the lists have cuts: about (|a| + |b|) / (grain / 2).
+      EXPECT_LE(chunks.size(), (k.A.size() + k.B.size()) / std::max<std::size_t>(grain / 2, 1) + 1);
     }
   }
 }

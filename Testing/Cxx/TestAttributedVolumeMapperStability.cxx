@@ -481,8 +481,8 @@ void CompactionAborts()
     }
     else if (p > 0)
     {
-      // Outside, labels of no object, each once, between the objects' (the merge's chunks
-      // split among them): 0 in the dense map. (Voxel 0 keeps label 0: the values span 2^30.)
+      // Outside, labels of no object, each once, between the objects': 0 in the dense map.
+      // (Voxel 0 keeps label 0: the values span 2^30.)
       labels->SetValue(p, first + stride * int(p % count) + 1 + int(p / count));
     }
   }
@@ -569,9 +569,9 @@ void CompactionAborts()
   log.Clear();
   same(2, "after a stop");
   // Two threads: a stop in the merge of the two pieces' distinct values, which reports its
-  // chunks' unions (the labels' share 0.4-0.48, 0.085-0.087 of the frame), then their copy (up
-  // to 0.0875): before, one report at the merge's end (0.0875). (CompactionMergeReports: the
-  // chunks one by one.)
+  // chunks' unions (the labels' share 0.4-0.48, 0.085-0.087 of the frame; here one chunk), then
+  // their copy (up to 0.0875): before, one report at the merge's end (0.0875).
+  // (CompactionMergeReports: many chunks, one by one.)
   v.Image->Modified();
   log.Clear();
   log.Abort = true;
@@ -598,51 +598,85 @@ void CompactionAborts()
   std::printf("%-48s the image of dense labels; stops, an exception\n", "240 labels -2^30 + 4096 k (ranks)");
 }
 
-// The merge of the sparse labels' distinct values reports chunk by chunk. 81^3 voxels, each of
-// its own label -2^30 + 64 p + 1 but for the sphere's 3 table labels: one thread, two pieces of
-// the array (2^18 values or more each), whose some 490 000 distinct values are merged in chunks of
-// 2^15 (14). The merge's unions report 0.085 + 0.002 c / chunks of the frame, their copy the rest
-// up to 0.0875: a stop at 0.0851 ends the frame at the first chunk's report, within the first
-// eighth. The next frame, on the same data, renders the image of one never stopped.
+// The merge of the sparse labels' distinct values, chunk by chunk. 81^3 voxels, each of its own
+// label -2^30 + 64 p + 1 but for the sphere's, which carry 3 table labels among them (at about a
+// quarter, a half and three quarters of the distinct values, so that their ranks count every
+// chunk before them). The labels rise in scan order, as connected-component labelling numbers
+// them: the array's two pieces (2^18 values or more each, one thread) hold disjoint ranges, and
+// cuts at the first list's values alone left the whole second list, half the values, to one
+// chunk. The 486 974 distinct values merge in chunks of at most 2^15 (UnionSplits; the unit
+// test SortedUnion checks their sizes): their unions report 0.085 + 0.002 c / chunks of the
+// frame, their copy the rest up to 0.0875, so a stop just after 0.085 ends the frame at the
+// first chunk's report. Images: those of the same sphere with dense labels 1 to 3, with one thread and
+// with two (whose chunks split among them), and after the stop.
 void CompactionMergeReports()
 {
   const int n = 81, first = -(1 << 30);
-  vtkNew<vtkUnsignedCharArray> gray;
+  const vtkIdType voxels = vtkIdType(n) * n * n;
+  auto tableLabel = [&](int k) { return first + 64 * int(voxels * (k + 1) / 4); };
+  vtkNew<vtkUnsignedCharArray> gray, denseLabels;
   vtkNew<vtkIntArray> labels;
+  Volume dense(n, n, n, 20, gray, denseLabels, 0, 200, 1);
   Volume v(n, n, n, 20, gray, labels, 0, 200, 1);
   for (vtkIdType p = 0; p < labels->GetNumberOfTuples(); ++p)
   {
-    const int label = labels->GetValue(p) ? first + 64 * int(p % 3) : first + 64 * int(p) + 1;
-    labels->SetValue(p, label);
+    const int k = int(p % 3);
+    const bool inside = labels->GetValue(p) != 0;
+    denseLabels->SetValue(p, static_cast<unsigned char>(inside ? 1 + k : 0));
+    labels->SetValue(p, inside ? tableLabel(k) : first + 64 * int(p) + 1);
+  }
+  auto show = [&](Renderer& r, vtkImageData* image, bool sparse) {
+    for (int k = 0; k < 3; ++k)
+      r.Table->SetObject(sparse ? tableLabel(k) : 1 + k, "l", 100, 200, 1, 0.8 - 0.2 * k, 0.6);
+    r.Mapper->SetInputDataObject(image);
+    r.Look(image);
+  };
+  std::string reference;
+  {
+    Renderer r;
+    show(r, dense.Image, false);
+    vtkNew<vtkImageData> out;
+    const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) == 1;
+    vtkDataArray* drawn = rendered ? out->GetPointData()->GetArray("Label") : nullptr;
+    std::set<double> seen;
+    for (vtkIdType p = 0; drawn && p < drawn->GetNumberOfValues(); ++p)
+    {
+      const double l = drawn->GetComponent(p, 0);
+      seen.insert(l);
+      if (l > 0)
+        drawn->SetComponent(p, 0, tableLabel(int(l) - 1));
+    }
+    EXPECT(rendered && seen.size() == 4, "dense labels: the 3 objects drawn (%zu labels seen)", seen.size());
+    reference = rendered ? ImageBytes(out) : std::string();
   }
   Renderer r;
-  for (int k = 0; k < 3; ++k)
-    r.Table->SetObject(first + 64 * k, "l", 100, 200, 1, 0.8 - 0.2 * k, 0.6);
-  r.Mapper->SetInputDataObject(v.Image);
-  r.Look(v.Image);
+  show(r, v.Image, true);
+  for (int threads : { 1, 2 })
+  {
+    r.Mapper->SetNumberOfThreads(threads);
+    v.Image->Modified();
+    vtkNew<vtkImageData> image;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, image) == 1 && ImageBytes(image) == reference &&
+        r.Errors->Errors == 0,
+      "81^3 labels of their own, %d thread(s): the image of dense ones", threads);
+  }
   r.Mapper->SetNumberOfThreads(1);
-  vtkNew<vtkImageData> whole;
-  const bool drawn = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, whole) == 1;
-  vtkDataArray* drawnLabels = drawn ? whole->GetPointData()->GetArray("Label") : nullptr;
-  std::set<double> seen;
-  for (vtkIdType p = 0; drawnLabels && p < drawnLabels->GetNumberOfValues(); ++p)
-    seen.insert(drawnLabels->GetComponent(p, 0));
-  EXPECT(drawn && seen.size() == 4 && r.Errors->Errors == 0, "81^3 labels of their own: the 3 objects drawn (%zu labels seen)",
-    seen.size());
   avol::vtktest::FrameEvents log(r.Mapper);
   v.Image->Modified();
   log.Abort = true;
-  log.AbortFrom = 0.0851;
+  log.AbortFrom = 0.08501;
   vtkNew<vtkImageData> cut;
   const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, cut);
   const double last = log.Progress.empty() ? -1.0 : log.Progress.back();
-  EXPECT(got == 0 && r.Errors->Errors == 0 && last > 0.0851 && last <= 0.085 + 0.002 / 8,
+  // Chunks of at most 2^15 of the 486 974 values: 15 or more, the first one's report at most
+  // 0.085 + 0.002 / 15 (it is 29 chunks, 0.08507; cuts at the first list's values made 14).
+  EXPECT(got == 0 && r.Errors->Errors == 0 && last > 0.08501 && last <= 0.085 + 0.002 / 15,
     "a stop in the merge of the labels' distinct values ends the frame at its first chunk (the last report %.9g)", last);
   log.Clear();
   vtkNew<vtkImageData> again;
-  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, again) == 1 && drawn && ImageBytes(again) == ImageBytes(whole),
-    "after a stop in the merge the next frame renders the same image");
-  std::printf("%-48s the merge reports by chunks; a stop there\n", "81^3 labels of their own (ranks)");
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, again) == 1 && ImageBytes(again) == reference,
+    "after a stop in the merge the next frame renders the image of dense labels");
+  std::printf("%-48s the image of dense labels; the merge reports by chunks; a stop\n", "81^3 rising labels of their own (ranks)");
 }
 
 } // namespace
