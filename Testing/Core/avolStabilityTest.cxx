@@ -2028,8 +2028,9 @@ TEST(Randomized, SkippingNeverChangesAnImage)
   // the objects' ranges, hidden, transparent and manual objects, a threshold object on label 0
   // (like the head's skin), random cameras and settings: the image with empty-space skipping
   // (leaps over inactive macro-cells, uniform-label cells, cells where nothing can classify)
-  // equals the image without it, bit for bit. Transparency makes rays cross many boundaries,
-  // where the previous sample's class (rule 2) and values (rule 1) matter.
+  // equals the image without it, bit for bit, and the reference kernel's. Transparency makes
+  // rays cross many boundaries, where the previous sample's class (rule 2) and values (rule 1)
+  // matter.
   const int iterations = StressIterations(60);
   std::mt19937_64 rng(4711);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -2081,6 +2082,20 @@ TEST(Randomized, SkippingNeverChangesAnImage)
     const Image skipped = PrepareAndCast(rc, f);
     if (f.Objects[0].Label != 0)
       CheckImage(rc, skipped); // (it takes label 0 in the output for "no hit")
+    // The reference kernel (every feature decided at run time, each empty sample taken in
+    // turn, the cell bits one interpolation cell at a time): the same image and the same
+    // work, sample for sample (the specialized kernels take runs of empty samples at once).
+    f.Settings.ReferenceKernel = true;
+    RayCaster ref;
+    const Image reference = PrepareAndCast(ref, f);
+    f.Settings.ReferenceKernel = false;
+    EXPECT_NE(std::string(rc.GetKernelName()), std::string(ref.GetKernelName()));
+    ExpectBitIdentical(skipped, reference, "the reference kernel");
+    EXPECT_EQ(skipped.Stats.Samples, reference.Stats.Samples);
+    EXPECT_EQ(skipped.Stats.EmptySamples, reference.Stats.EmptySamples);
+    EXPECT_EQ(skipped.Stats.SkippedCells, reference.Stats.SkippedCells);
+    EXPECT_EQ(skipped.Stats.Hits, reference.Stats.Hits);
+    EXPECT_EQ(skipped.Stats.RefinementSteps, reference.Stats.RefinementSteps);
     f.Settings.EmptySpaceSkipping = false;
     const Image full = PrepareAndCast(rc, f);
     ExpectBitIdentical(skipped, full, "skipping changes nothing");
