@@ -68,6 +68,19 @@ bool ValidColor(double r, double g, double b)
 int vtkAttributedObjectTable::SetObject(
   vtkIdType label, const char* name, double lower, double upper, double r, double g, double b)
 {
+  return this->StoreObject(label, name, lower, upper, r, g, b, false);
+}
+
+int vtkAttributedObjectTable::SetManualObject(vtkIdType label, const char* name, double r, double g, double b)
+{
+  // (The flag is set before the event: an observer of it sees the manual object, not a
+  // threshold object of range [0, 0].)
+  return this->StoreObject(label, name, 0, 0, r, g, b, true);
+}
+
+int vtkAttributedObjectTable::StoreObject(
+  vtkIdType label, const char* name, double lower, double upper, double r, double g, double b, bool manual)
+{
   if (!(lower <= upper))
   {
     vtkErrorMacro("Object " << label << " (" << (name ? name : "") << "): lower bound " << lower
@@ -96,18 +109,8 @@ int vtkAttributedObjectTable::SetObject(
   e.Color[0] = r;
   e.Color[1] = g;
   e.Color[2] = b;
+  e.Manual = manual;
   this->ClassificationModified();
-  return i;
-}
-
-int vtkAttributedObjectTable::SetManualObject(
-  vtkIdType label, const char* name, double r, double g, double b)
-{
-  const int i = this->SetObject(label, name, 0, 0, r, g, b);
-  if (i >= 0)
-  {
-    this->Impl->Entries[i].Manual = true;
-  }
   return i;
 }
 

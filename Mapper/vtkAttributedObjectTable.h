@@ -146,6 +146,9 @@ private:
   const Entry* Find(vtkIdType label) const;
   void SetAll(bool Entry::*flag, bool value);
 #endif
+  /// SetObject and SetManualObject: the entry whole, then one ModifiedEvent.
+  int StoreObject(vtkIdType label, const char* name, double lower, double upper, double r, double g, double b,
+    bool manual);
   void ClassificationModified();
 };
 

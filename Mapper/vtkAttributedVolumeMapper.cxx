@@ -1977,6 +1977,12 @@ int vtkAttributedVolumeMapper::RenderToImage(
     vtkErrorMacro("RenderToImage's output image must not be one of the mapper's inputs.");
     return 0;
   }
+  if (output == this->OracleImage)
+  {
+    // (Refused before the output is touched: it is the image the oracle reads.)
+    vtkErrorMacro("RenderToImage's output image must not be its oracle image.");
+    return 0;
+  }
   // The arrays of a previous frame of the same size are written again (every pixel is), not
   // allocated anew: fresh memory costs page faults on every frame. Only arrays nobody else
   // holds (as vtkImageData::AllocateScalars): a caller that kept the last frame's arrays (a
@@ -2042,7 +2048,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
     o->GetDimensions(dims);
     vtkDoubleArray* p = vtkDoubleArray::SafeDownCast(o->GetPointData()->GetArray("Position"));
     vtkFloatArray* d = vtkFloatArray::SafeDownCast(o->GetPointData()->GetArray("Depth"));
-    if (o == output || dims[0] != width || dims[1] != height || !p || !d || p->GetNumberOfComponents() != 3 ||
+    if (dims[0] != width || dims[1] != height || !p || !d || p->GetNumberOfComponents() != 3 ||
       p->GetNumberOfTuples() != vtkIdType(width) * height || d->GetNumberOfTuples() != vtkIdType(width) * height)
     {
       prep = "the oracle image must be another image RenderToImage made at the same size";

@@ -307,7 +307,9 @@ public:
    * has no frame of this mapper yet, if the last frame failed, if the mapper has no input any
    * more, if the renderer's last frame did not draw this volume (hidden, removed, culled), or
    * if the mapper's last frame was drawn for another renderer: one mapper keeps the image of
-   * its last frame only; give each renderer a mapper of its own to pick in both).
+   * its last frame only; give each renderer a mapper of its own to pick in both. So too for one
+   * mapper shared by several volumes of a renderer: Pick sees the image of the volume rendered
+   * last).
    * Consistent with what was drawn, clipping and transparency included (the front-most
    * surface that contributed to the pixel). The subvoxel surface point and its normal (world
    * coordinates; the outward one, as in RenderToImage's Normal array) and the object's name are

@@ -3,6 +3,7 @@
 // documented; PrintSelf prints every member of an entry; the colour ellipsoid without axes.
 #include "vtkAttributedObjectTable.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkNew.h"
 
@@ -116,6 +117,44 @@ void TestModifiedTimes()
   CHECK(errors->Count == 6 && t->GetMTime() == unchanged && t->GetClassificationVolume(2) == 0);
 }
 
+/// SetManualObject announces the object whole: the one ModifiedEvent it fires sees it manual
+/// (it fired from within SetObject before the flag was set, for a threshold object of range
+/// [0, 0]: an observer that re-rendered or copied the table then missed it).
+void TestManualObjectEvent()
+{
+  vtkNew<vtkAttributedObjectTable> t;
+  t->SetObject(1, "threshold", 10, 20, 0.5, 0.5, 0.5);
+  int events = 0;
+  bool manualSeen = false;
+  vtkNew<vtkCallbackCommand> observer;
+  struct Seen
+  {
+    vtkAttributedObjectTable* Table;
+    int* Events;
+    bool* Manual;
+    vtkIdType Label;
+  } seen{ t, &events, &manualSeen, 2 };
+  observer->SetClientData(&seen);
+  observer->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    Seen* s = static_cast<Seen*>(data);
+    ++*s->Events;
+    *s->Manual = s->Table->HasLabel(s->Label) && s->Table->GetManual(s->Label);
+  });
+  t->AddObserver(vtkCommand::ModifiedEvent, observer);
+  const vtkMTimeType c0 = t->GetClassificationMTime();
+  CHECK(t->SetManualObject(2, "hand-made", 1, 0, 0) == 1);
+  CHECK(events == 1 && manualSeen && t->GetClassificationMTime() > c0);
+  // A threshold object made manual in its place, the same way.
+  events = 0;
+  seen.Label = 1;
+  CHECK(t->SetManualObject(1, "now manual", 0, 1, 0) == 0);
+  CHECK(events == 1 && manualSeen && t->GetManual(1));
+  // And SetObject makes it a threshold object again, in its one event.
+  events = 0;
+  CHECK(t->SetObject(1, "threshold again", 10, 20, 0.5, 0.5, 0.5) == 0);
+  CHECK(events == 1 && !manualSeen && !t->GetManual(1));
+}
+
 void TestPrintSelf()
 {
   vtkNew<vtkAttributedObjectTable> t;
@@ -152,6 +191,7 @@ void TestPrintSelf()
 int TestAttributedObjectTable(int, char*[])
 {
   TestModifiedTimes();
+  TestManualObjectEvent();
   TestPrintSelf();
   if (failures)
   {

@@ -282,6 +282,11 @@ std::string ImageBytes(vtkImageData* image)
   for (const char* a : { "Color", "Position", "Normal", "Label", "Depth" })
   {
     vtkDataArray* arr = image->GetPointData()->GetArray(a);
+    if (!arr)
+    {
+      bytes.append("(no ").append(a).append(")");
+      continue;
+    }
     bytes.append(static_cast<const char*>(arr->GetVoidPointer(0)),
       std::size_t(arr->GetNumberOfValues()) * arr->GetDataTypeSize());
   }
@@ -421,6 +426,37 @@ void AllNaN()
   EXPECT(res.Rendered && res.Hits == 0 && r.Errors->Errors == 0,
     "all-NaN gray values: background without an error (%d hits, %d errors)", res.Hits, r.Errors->Errors);
   std::printf("%-48s background, no error\n", "all-NaN gray values");
+}
+
+// The oracle image (SetOracleImage, a benchmark aid): a frame with it renders the image of one
+// without it; one whose output is the oracle image itself, or whose size differs from it, is
+// refused with an error, and the oracle image is left as it was (RenderToImage emptied its
+// output before it refused it, destroying the oracle's arrays).
+void OracleImage()
+{
+  vtkNew<vtkUnsignedCharArray> gray, labels;
+  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+  Renderer r;
+  r.Show(v.Image, 100, 200);
+  vtkNew<vtkImageData> hints, withOracle;
+  const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, hints) == 1;
+  const std::string before = rendered ? ImageBytes(hints) : std::string();
+  r.Mapper->SetOracleImage(hints);
+  EXPECT(rendered && r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, withOracle) == 1 &&
+      ImageBytes(withOracle) == before && r.Errors->Errors == 0,
+    "the oracle's frame renders the image of one without it");
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, hints) == 0 && r.Errors->Errors == 1 &&
+      hints->GetNumberOfPoints() == 48 * 48 && ImageBytes(hints) == before,
+    "a frame into the oracle image itself is refused, the oracle image unchanged (%d errors)", r.Errors->Errors);
+  vtkNew<vtkImageData> other;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 40, 48, other) == 0 && r.Errors->Errors == 2 &&
+      ImageBytes(hints) == before,
+    "a frame of another size than the oracle's is refused (%d errors)", r.Errors->Errors);
+  r.Mapper->SetOracleImage(nullptr);
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, hints) == 1 && ImageBytes(hints) == before &&
+      r.Errors->Errors == 2,
+    "without the oracle the same frame renders again");
+  std::printf("%-48s refused into itself or at another size, unchanged\n", "the oracle image");
 }
 
 // A conversion (double gray values, read as float) reports as a piece of the rebuild and stops
@@ -697,6 +733,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   OtherLayout<float, unsigned short>("float gray, unsigned short labels");
   OtherLayout<double, int>("double gray, int labels");
   AllNaN();
+  OracleImage();
   ConversionAborts();
   CompactionAborts();
   CompactionMergeReports();
