@@ -305,9 +305,11 @@ struct ArrayView
   /// written in place are announced either by the array's Modified() or, as often, by the
   /// image's (after SetScalarComponentFromDouble, or a write through GetScalarPointer): either
   /// counts. (An image's other changes, such as its spacing, count too: the view cannot tell.)
+  /// The image's own time, not vtkImageData::GetMTime, which is also its arrays' newest: a
+  /// change of the labels announced by their Modified() read the gray values again too.
   bool Update(vtkDataArray* source, vtkImageData* holder)
   {
-    const vtkMTimeType holderTime = holder->GetMTime();
+    const vtkMTimeType holderTime = holder->vtkObject::GetMTime();
     if (source == this->Source && source->GetMTime() == this->SourceTime && holderTime == this->HolderTime &&
       this->Read)
     {

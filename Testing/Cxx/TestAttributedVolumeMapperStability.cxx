@@ -459,6 +459,49 @@ void OracleImage()
   std::printf("%-48s refused into itself or at another size, unchanged\n", "the oracle image");
 }
 
+// Which arrays a frame reads again after a change, by the progress it reports (one thread,
+// arrays of one piece: the gray values' range 0.025, their conversion 0.05, the labels' range
+// 0.075): after the labels' Modified() only the labels (the gray values, a float copy of
+// double ones, were read again too: the image's MTime is its arrays' newest), after the gray
+// values' only those, after the image's both. Each change rebuilds the macro-cells once and
+// renders the image of the first frame.
+void ChangedArraysOnly()
+{
+  vtkNew<vtkDoubleArray> gray;
+  vtkNew<vtkUnsignedCharArray> labels;
+  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+  Renderer r;
+  r.Show(v.Image, 100, 200);
+  r.Mapper->SetNumberOfThreads(1);
+  vtkNew<vtkImageData> first;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, first) == 1, "double gray values render");
+  const std::string image = ImageBytes(first);
+  avol::vtktest::FrameEvents log(r.Mapper);
+  auto reported = [&log](double f) {
+    return std::any_of(log.Progress.begin(), log.Progress.end(), [f](double p) { return std::fabs(p - f) < 1e-12; });
+  };
+  struct Change
+  {
+    const char* What;
+    vtkObject* Changed;
+    bool Gray, Labels;
+  };
+  for (const Change& c : { Change{ "the labels' Modified()", labels, false, true },
+         Change{ "the gray values' Modified()", gray, true, false }, Change{ "the image's Modified()", v.Image, true, true } })
+  {
+    c.Changed->Modified();
+    log.Clear();
+    const int builds = r.Mapper->GetNumberOfDataBuilds();
+    vtkNew<vtkImageData> out;
+    const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) == 1;
+    EXPECT(rendered && ImageBytes(out) == image && r.Mapper->GetNumberOfDataBuilds() == builds + 1 &&
+        reported(0.025) == c.Gray && reported(0.05) == c.Gray && reported(0.075) == c.Labels && r.Errors->Errors == 0,
+      "after %s: the gray values read %s, the labels %s, the macro-cells rebuilt once, the same image", c.What,
+      reported(0.025) ? "again" : "not", reported(0.075) ? "again" : "not");
+  }
+  std::printf("%-48s only the changed arrays read again\n", "a change of one array");
+}
+
 // A conversion (double gray values, read as float) reports as a piece of the rebuild and stops
 // at an abort; the next frame reads the arrays again and renders the image of a frame that was
 // never stopped. One thread, arrays of one piece: the gray values' range reports 0.025, their
@@ -734,6 +777,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   OtherLayout<double, int>("double gray, int labels");
   AllNaN();
   OracleImage();
+  ChangedArraysOnly();
   ConversionAborts();
   CompactionAborts();
   CompactionMergeReports();
