@@ -300,6 +300,9 @@ struct ArrayView
   double Scale = 1;                // (a power of two)
   std::vector<std::int64_t> Ranks; // labels, when compacted: Read = index of Source in Ranks
   double ReadRange[2] = { 0, 0 };  // of Read (finite values for gray values)
+  /// Why Source cannot be read (then Read is null), until it changes: the frames after a
+  /// failed one report it again without another pass over the array.
+  std::string Failure;
 
   /// Whether `source`, held by image `holder`, may have changed since the last call. Values
   /// written in place are announced either by the array's Modified() or, as often, by the
@@ -311,10 +314,11 @@ struct ArrayView
   {
     const vtkMTimeType holderTime = holder->vtkObject::GetMTime();
     if (source == this->Source && source->GetMTime() == this->SourceTime && holderTime == this->HolderTime &&
-      this->Read)
+      (this->Read || !this->Failure.empty()))
     {
       return false;
     }
+    this->Failure.clear();
     this->Source = source;
     this->SourceTime = source->GetMTime();
     this->HolderTime = holderTime;
@@ -350,6 +354,16 @@ struct ArrayView
     this->Offset = offset;
     this->Scale = scale;
     return true;
+  }
+
+  /// Source cannot be read, for `why`: nothing of it is kept but its times and the reason.
+  std::string Fail(const char* why)
+  {
+    this->Converted = nullptr;
+    this->Read = nullptr;
+    this->Ranks.clear();
+    this->Failure = why;
+    return this->Failure;
   }
 
   /// A value (an object's bound) in the units of Read.
@@ -1246,8 +1260,7 @@ std::string FrameBuilder::Arrays(
     if (r[0] < VTK_INT_MIN || r[1] > VTK_INT_MAX)
     {
       // The Label image reports labels as 32-bit integers.
-      this->Impl.Labels = ArrayView();
-      return "label values beyond the range of a 32-bit integer are not supported";
+      return this->Impl.Labels.Fail("label values beyond the range of a 32-bit integer are not supported");
     }
     if (r[1] - r[0] > double(1 << 24))
     {
@@ -1257,8 +1270,7 @@ std::string FrameBuilder::Arrays(
         case ArrayView::Compaction::Done:
           break;
         case ArrayView::Compaction::TooManyLabels:
-          this->Impl.Labels = ArrayView();
-          return "the label map holds more than 2^24 distinct labels";
+          return this->Impl.Labels.Fail("the label map holds more than 2^24 distinct labels");
         case ArrayView::Compaction::Stopped:
           return avol::RayCaster::Aborted;
       }
@@ -1268,6 +1280,10 @@ std::string FrameBuilder::Arrays(
     {
       return avol::RayCaster::Aborted;
     }
+  }
+  else if (!this->Impl.Labels.Failure.empty())
+  {
+    return this->Impl.Labels.Failure; // (the same labels as the frame that failed on them)
   }
 
   for (int v = 0; v < numberOfVolumes; ++v)

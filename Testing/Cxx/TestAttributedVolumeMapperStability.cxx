@@ -502,6 +502,42 @@ void ChangedArraysOnly()
   std::printf("%-48s only the changed arrays read again\n", "a change of one array");
 }
 
+// Labels the mapper cannot read (a value beyond 32 bits): an error every frame, but the array
+// is read once (the frames after it reported the error after another pass over it; with more
+// than 2^24 distinct labels, after another sort and merge of them all); once the value is
+// fixed and the labels Modified(), the frame renders.
+void UnreadableLabelsReadOnce()
+{
+  vtkNew<vtkUnsignedCharArray> gray;
+  vtkNew<vtkLongLongArray> labels;
+  Volume v(20, 20, 20, 6.3, gray, labels, 0, 200);
+  Renderer r;
+  r.Show(v.Image, 100, 200);
+  r.Mapper->SetNumberOfThreads(1);
+  const long long kept = labels->GetValue(7);
+  labels->SetValue(7, 1LL << 40);
+  avol::vtktest::FrameEvents log(r.Mapper);
+  bool readOnce = true, refused = true;
+  for (int frame = 0; frame < 3; ++frame)
+  {
+    log.Clear();
+    vtkNew<vtkImageData> out;
+    refused &= r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out) == 0 && r.Errors->Errors == frame + 1 &&
+      r.Errors->Message.find("32-bit") != std::string::npos;
+    const bool rangeRead =
+      std::any_of(log.Progress.begin(), log.Progress.end(), [](double p) { return std::fabs(p - 0.075) < 1e-12; });
+    readOnce &= rangeRead == (frame == 0);
+  }
+  EXPECT(refused && readOnce, "a label beyond 32 bits: an error each frame (%d), the labels read in the first only",
+    r.Errors->Errors);
+  labels->SetValue(7, kept);
+  labels->Modified();
+  vtkNew<vtkImageData> out;
+  EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out) == 1 && r.Errors->Errors == 3,
+    "the label fixed and Modified(): the frame renders");
+  std::printf("%-48s an error each frame, the array read once\n", "a label beyond 32 bits");
+}
+
 // A conversion (double gray values, read as float) reports as a piece of the rebuild and stops
 // at an abort; the next frame reads the arrays again and renders the image of a frame that was
 // never stopped. One thread, arrays of one piece: the gray values' range reports 0.025, their
@@ -778,6 +814,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   AllNaN();
   OracleImage();
   ChangedArraysOnly();
+  UnreadableLabelsReadOnce();
   ConversionAborts();
   CompactionAborts();
   CompactionMergeReports();
