@@ -6,6 +6,7 @@
 #include "vtkTimeStamp.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <string>
 #include <unordered_map>
@@ -332,9 +333,16 @@ void vtkAttributedObjectTable::SetColorEllipsoid(
   const double* r = axes ? axes : identity;
   for (int a = 0; a < 3; ++a)
   {
-    if (!(radii[a] > 0) || !std::isfinite(radii[a]) || !std::isfinite(centre[a]))
+    // (A radius whose inverse a float does not hold, below about 3e-39, made the kernels'
+    // metric infinite: nothing classified, not even the centre's colour.)
+    if (!(radii[a] > 0) || !std::isfinite(radii[a]) || !(1.0 / radii[a] < double(FLT_MAX)))
     {
-      vtkErrorMacro("Colour ellipsoid of object " << label << ": radii must be positive and finite; not set.");
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": radii must be finite and at least 1e-38; not set.");
+      return;
+    }
+    if (!std::isfinite(centre[a]))
+    {
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": the centre must be finite; not set.");
       return;
     }
     const double n = std::sqrt(r[3 * a] * r[3 * a] + r[3 * a + 1] * r[3 * a + 1] + r[3 * a + 2] * r[3 * a + 2]);

@@ -646,6 +646,14 @@ struct vtkAttributedVolumeMapper::Internals
   avol::Statistics Stats;
   std::string KernelName; // the last frame's kernel ("" until a frame is cast)
   /// A frame begins: the last one's statistics go (a frame that fails reports none).
+  /// The arrays and images a frame reads, held from its reading of them to its end (EndFrame).
+  std::vector<vtkSmartPointer<vtkObject>> FrameHolds;
+  /// Lets go of them when a frame function returns, however it returns.
+  struct EndFrame
+  {
+    Internals& Impl;
+    ~EndFrame() { this->Impl.FrameHolds.clear(); }
+  };
   void StartFrame(vtkAttributedVolumeMapper* m)
   {
     // A frame starts afresh, as VTK's pipeline resets the abort flag before an algorithm
@@ -1206,6 +1214,18 @@ std::string FrameBuilder::Arrays(
       return "classification volume " + std::to_string(v) + " must have one value (one component) per point of the image";
     }
   }
+  // The frame holds what it reads until it ends: an observer of its progress that removes an
+  // array from its image (or the image from the pipeline) does not free memory the passes and
+  // the rays read (a segmentation fault in the rebuild). The next frame sees the change.
+  this->Impl.FrameHolds.clear();
+  this->Impl.FrameHolds.emplace_back(image);
+  this->Impl.FrameHolds.emplace_back(li);
+  this->Impl.FrameHolds.emplace_back(labels);
+  for (int v = 0; v < numberOfVolumes; ++v)
+  {
+    this->Impl.FrameHolds.emplace_back(holders[v]);
+    this->Impl.FrameHolds.emplace_back(volumes[v]);
+  }
   // The core reads all volumes with one scalar type: in place when they share one it reads.
   bool sameType = true;
   for (int v = 1; v < numberOfVolumes; ++v)
@@ -1532,7 +1552,14 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   shift->SetElement(2, 3, ext[4]);
   vtkNew<vtkMatrix4x4> i2w;
   vtkMatrix4x4::Multiply4x4(image->GetIndexToPhysicalMatrix(), shift, i2w);
-  vtkMatrix4x4::Multiply4x4(vol->GetMatrix(), i2w, i2w);
+  vtkMatrix4x4* user = vol->GetMatrix();
+  if (!(user->GetElement(3, 0) == 0 && user->GetElement(3, 1) == 0 && user->GetElement(3, 2) == 0 &&
+        user->GetElement(3, 3) == 1))
+  {
+    // (A projective one was taken as its affine part for the points but not for the bounds.)
+    return "the volume's matrix must be affine (its last row 0 0 0 1)";
+  }
+  vtkMatrix4x4::Multiply4x4(user, i2w, i2w);
   frame.IndexToWorld = ToGlm(i2w);
   const double det = glm::determinant(frame.IndexToWorld);
   if (!(std::fabs(det) > 0) || !std::isfinite(det))
@@ -1542,6 +1569,14 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   frame.WorldToIndex = glm::inverse(frame.IndexToWorld);
 
   vtkCamera* cam = ren->GetActiveCamera();
+  double range[2];
+  cam->GetClippingRange(range);
+  if (!cam->GetParallelProjection() && !(range[0] > 0))
+  {
+    // (Behind the eye a perspective projection turns over: every depth came out as the far
+    // plane's.)
+    return "a perspective camera's near clipping plane must lie in front of it (a positive distance)";
+  }
   frame.Camera.WorldToNdc = ToGlm(cam->GetCompositeProjectionTransformMatrix(aspect, -1, 1));
   // The inverse from the inverses of its factors, not of the product: when the near plane is
   // tiny against the eye's distance from the origin (VTK's ResetCameraClippingRange puts it at
@@ -1675,6 +1710,12 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   {
     return "a cropping region plane is not finite";
   }
+  if (frame.Cropping && !(frame.CroppingPlanes[0] <= frame.CroppingPlanes[1] &&
+                           frame.CroppingPlanes[2] <= frame.CroppingPlanes[3] &&
+                           frame.CroppingPlanes[4] <= frame.CroppingPlanes[5]))
+  {
+    return "the cropping region planes must come in order (xmin <= xmax, ymin <= ymax, zmin <= zmax)";
+  }
   frame.CroppingRegionFlags = m->GetCroppingRegionFlags();
   frame.WorldToData = glm::inverse(ToGlm(vol->GetMatrix()));
 
@@ -1715,8 +1756,19 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       s.SampleDistance = voxel / 2.0;
     }
     // Very anisotropic voxels: no finer than half the samples a ray may take along the
-    // volume's longest diagonal (Prepare refuses more than MaxSamplesPerRay).
-    s.SampleDistance = std::max(s.SampleDistance, avol::LongestDiagonal(frame) / double(avol::MaxSamplesPerRay / 2));
+    // volume's longest diagonal (Prepare refuses more than MaxSamplesPerRay); but never coarser
+    // than half the smallest voxel edge where samples classify (the voxel DDA takes none): an
+    // object a voxel thin vanished there, silently.
+    const double fewest = avol::LongestDiagonal(frame) / double(avol::MaxSamplesPerRay / 2);
+    if (fewest > voxel / 2.0 && s.Mode != avol::RenderMode::VoxelDDA)
+    {
+      std::ostringstream why;
+      why << "the voxels are too anisotropic for automatic sample distances: half the smallest voxel edge ("
+          << voxel / 2.0 << ") would take more than 2^23 samples along the volume's longest diagonal ("
+          << avol::LongestDiagonal(frame) << "); set a sample distance (AutoAdjustSampleDistancesOff)";
+      return why.str();
+    }
+    s.SampleDistance = std::max(s.SampleDistance, fewest);
   }
   else
   {
@@ -1985,6 +2037,7 @@ int vtkAttributedVolumeMapper::RenderToImage(
   vtkRenderer* ren, vtkVolume* vol, int width, int height, vtkImageData* output)
 {
   this->Impl->StartFrame(this);
+  const Internals::EndFrame endFrame{ *this->Impl };
   if (!output)
   {
     vtkErrorMacro("RenderToImage needs an output image.");
@@ -2185,6 +2238,7 @@ void vtkAttributedVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastImageSampleDistance = isd;
 
   impl.StartFrame(this);
+  const Internals::EndFrame endFrame{ impl };
   avol::Frame frame;
   this->LastDepthRead = false;
   const avol::Parallelism threads = FrameThreads(

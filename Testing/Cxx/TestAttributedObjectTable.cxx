@@ -8,6 +8,7 @@
 #include "vtkNew.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -98,6 +99,17 @@ void TestModifiedTimes()
   const vtkMTimeType before = t->GetMTime();
   t->SetColorEllipsoid(2, centre, bad);
   CHECK(errors->Count == 1 && t->GetMTime() == before);
+  // So are radii whose inverse a float does not hold (the kernels' metric was infinite: not
+  // even the centre's colour classified); 1e-30 is kept.
+  const double tiny[3] = { 10, 1e-100, 30 }, small[3] = { 1e-30, 10, 10 };
+  t->SetColorEllipsoid(2, centre, tiny);
+  CHECK(errors->Count == 2 && t->GetMTime() == before);
+  t->SetColorEllipsoid(2, centre, small);
+  CHECK(errors->Count == 2 && t->GetMTime() > before && t->GetColorClassified(2) &&
+    std::fabs(t->GetEntry(t->FindObject(2))->ColorMetric[0] - 1e30) < 1e18);
+  t->SetColorEllipsoid(2, centre, radii);
+  errors->Count = 1;
+  const vtkMTimeType kept = t->GetMTime();
   // Colours are in [0, 1]: a colour table's 0-255 values are refused (they made the object
   // white), by SetColor and by SetObject, and leave the table as it was.
   double rgb0[3], rgb1[3];
@@ -106,7 +118,7 @@ void TestModifiedTimes()
   t->SetColor(2, 0.5, -0.1, 0);
   CHECK(t->SetObject(3, "bytes", 0, 1, 200, 100, 50) == -1 && !t->HasLabel(3));
   t->GetColor(2, rgb1);
-  CHECK(errors->Count == 4 && t->GetMTime() == before && std::equal(rgb0, rgb0 + 3, rgb1));
+  CHECK(errors->Count == 4 && t->GetMTime() == kept && std::equal(rgb0, rgb0 + 3, rgb1));
   t->SetColor(2, 1, 0, 1); // the bounds themselves are colours
   CHECK(errors->Count == 4);
   // Classification volumes the mapper does not have (0..3) are refused when set, not at the

@@ -15,6 +15,7 @@
 
 #include "vtkAOSDataArrayTemplate.h"
 #include "vtkCallbackCommand.h"
+#include "vtkMatrix4x4.h"
 #include "vtkCamera.h"
 #include "vtkCharArray.h"
 #include "vtkLight.h"
@@ -459,20 +460,35 @@ void OracleImage()
   std::printf("%-48s refused into itself or at another size, unchanged\n", "the oracle image");
 }
 
-// Which arrays a frame reads again after a change, by the progress it reports (one thread,
-// arrays of one piece: the gray values' range 0.025, their conversion 0.05, the labels' range
-// 0.075): after the labels' Modified() only the labels (the gray values, a float copy of
+/// A 24^3 sphere of double gray values (read as a float copy) and byte labels, shown, rendered
+/// by one thread: arrays of one piece, whose passes report the gray values' range at 0.025,
+/// their conversion at 0.05, the labels' range at 0.075.
+struct DoubleGraySphere
+{
+  vtkNew<vtkDoubleArray> Gray;
+  vtkNew<vtkUnsignedCharArray> Labels;
+  Volume V;
+  Renderer R;
+  DoubleGraySphere()
+    : V(24, 24, 24, 7.3, Gray, Labels, 0, 200)
+  {
+    this->R.Show(this->V.Image, 100, 200);
+    this->R.Mapper->SetNumberOfThreads(1);
+  }
+};
+
+// Which arrays a frame reads again after a change, by the progress it reports
+// (DoubleGraySphere's shares): after the labels' Modified() only the labels (the gray values, a float copy of
 // double ones, were read again too: the image's MTime is its arrays' newest), after the gray
 // values' only those, after the image's both. Each change rebuilds the macro-cells once and
 // renders the image of the first frame.
 void ChangedArraysOnly()
 {
-  vtkNew<vtkDoubleArray> gray;
-  vtkNew<vtkUnsignedCharArray> labels;
-  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
-  Renderer r;
-  r.Show(v.Image, 100, 200);
-  r.Mapper->SetNumberOfThreads(1);
+  DoubleGraySphere scene;
+  Renderer& r = scene.R;
+  vtkDoubleArray* gray = scene.Gray;
+  vtkUnsignedCharArray* labels = scene.Labels;
+  Volume& v = scene.V;
   vtkNew<vtkImageData> first;
   EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, first) == 1, "double gray values render");
   const std::string image = ImageBytes(first);
@@ -538,18 +554,65 @@ void UnreadableLabelsReadOnce()
   std::printf("%-48s an error each frame, the array read once\n", "a label beyond 32 bits");
 }
 
+// A ProgressEvent observer that removes an array the frame reads from its image, during the
+// rebuild (observers must not render, but may change the data): the frame finishes with what it
+// read (it freed the array under the passes: a segmentation fault), and the next one reports
+// the missing array. Both the labels and the gray values.
+void ArrayRemovedDuringTheFrame()
+{
+  for (const char* name : { "Labels", "Gray" })
+  {
+    vtkUnsignedCharArray* gray = vtkUnsignedCharArray::New();
+    vtkUnsignedCharArray* labels = vtkUnsignedCharArray::New();
+    Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
+    // The image's point data holds the only references: removed, an array is freed unless the
+    // frame holds it.
+    gray->Delete();
+    labels->Delete();
+    Renderer r;
+    r.Show(v.Image, 100, 200);
+    vtkNew<vtkImageData> whole;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, whole) == 1, "the sphere renders");
+    v.Image->Modified();
+    const bool removed = v.Image->GetPointData()->GetArray(name) != nullptr;
+    struct Remover
+    {
+      vtkImageData* Image;
+      const char* Name;
+      bool Done = false;
+    } remover{ v.Image, name };
+    vtkNew<vtkCallbackCommand> observer;
+    observer->SetClientData(&remover);
+    observer->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
+      Remover& k = *static_cast<Remover*>(client);
+      if (!k.Done)
+      {
+        k.Done = true;
+        k.Image->GetPointData()->RemoveArray(k.Name);
+      }
+    });
+    const unsigned long tag = r.Mapper->AddObserver(vtkCommand::ProgressEvent, observer);
+    vtkNew<vtkImageData> out;
+    const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out);
+    r.Mapper->RemoveObserver(tag);
+    EXPECT(remover.Done && removed && got == 1 && ImageBytes(out) == ImageBytes(whole) && r.Errors->Errors == 0,
+      "the %s removed during the rebuild: the frame renders what it read", name);
+    vtkNew<vtkImageData> next;
+    EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, next) == 0 && r.Errors->Errors == 1,
+      "the %s removed: the next frame reports it (%s)", name, r.Errors->Message.c_str());
+  }
+  std::printf("%-48s the frame renders what it read, the next reports it\n", "an array removed during a frame");
+}
+
 // A conversion (double gray values, read as float) reports as a piece of the rebuild and stops
 // at an abort; the next frame reads the arrays again and renders the image of a frame that was
 // never stopped. One thread, arrays of one piece: the gray values' range reports 0.025, their
 // conversion 0.05, the labels' range 0.075.
 void ConversionAborts()
 {
-  vtkNew<vtkDoubleArray> gray;
-  vtkNew<vtkUnsignedCharArray> labels;
-  Volume v(24, 24, 24, 7.3, gray, labels, 0, 200);
-  Renderer r;
-  r.Show(v.Image, 100, 200);
-  r.Mapper->SetNumberOfThreads(1);
+  DoubleGraySphere scene;
+  Renderer& r = scene.R;
+  Volume& v = scene.V;
   vtkNew<vtkImageData> full, cut, resumed;
   EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, full) == 1, "double gray values render");
   avol::vtktest::FrameEvents log(r.Mapper);
@@ -568,6 +631,33 @@ void ConversionAborts()
       ImageBytes(resumed) == ImageBytes(full),
     "the next frame converts again, rebuilds and renders the same image");
   std::printf("%-48s aborted at %s, then the same image\n", "a conversion of double gray values", "0.05");
+}
+
+/// The image RenderToImage makes of `dense` (its labels 1, 2, ... set up by show(renderer,
+/// image, false)) with each drawn label l > 0 of its Label array replaced by sparse(l): the image
+/// of the sparse map whose labels are sparse(l). `seen` receives the dense labels drawn (0 too).
+/// Empty if the frame failed.
+template <class Show, class Sparse>
+std::string DenseReference(Show& show, vtkImageData* dense, Sparse sparse, std::set<double>& seen)
+{
+  Renderer r;
+  show(r, dense, false);
+  vtkNew<vtkImageData> out;
+  if (r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) != 1)
+  {
+    return std::string();
+  }
+  vtkDataArray* drawn = out->GetPointData()->GetArray("Label");
+  for (vtkIdType p = 0; p < drawn->GetNumberOfValues(); ++p)
+  {
+    const double l = drawn->GetComponent(p, 0);
+    seen.insert(l);
+    if (l > 0)
+    {
+      drawn->SetComponent(p, 0, sparse(l));
+    }
+  }
+  return ImageBytes(out);
 }
 
 // Label values spanning more than 2^24 (a dense lookup would be too large) are read as their
@@ -607,27 +697,12 @@ void CompactionAborts()
     r.Mapper->SetInputDataObject(image);
     r.Look(image);
   };
-  std::string reference;
-  {
-    Renderer r;
-    show(r, dense.Image, false);
-    vtkNew<vtkImageData> out;
-    const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) == 1;
-    vtkDataArray* drawn = rendered ? out->GetPointData()->GetArray("Label") : nullptr;
-    std::set<double> seen;
-    for (vtkIdType p = 0; drawn && p < drawn->GetNumberOfValues(); ++p)
-    {
-      const double l = drawn->GetComponent(p, 0);
-      if (l > 0)
-      {
-        seen.insert(l);
-        drawn->SetComponent(p, 0, first + stride * (l - 1));
-      }
-    }
-    EXPECT(rendered && seen.size() > 50 && *seen.begin() <= 100 && *seen.rbegin() > 140,
-      "labels 1 to 240 render (%zu of them drawn)", seen.size());
-    reference = rendered ? ImageBytes(out) : std::string();
-  }
+  std::set<double> seen;
+  const std::string reference =
+    DenseReference(show, dense.Image, [&](double l) { return first + stride * (l - 1); }, seen);
+  seen.erase(0.0);
+  EXPECT(!reference.empty() && seen.size() > 50 && *seen.begin() <= 100 && *seen.rbegin() > 140,
+    "labels 1 to 240 render (%zu of them drawn)", seen.size());
   Renderer r;
   show(r, v.Image, true);
   auto same = [&](int threads, const char* what) {
@@ -746,24 +821,9 @@ void CompactionMergeReports()
     r.Mapper->SetInputDataObject(image);
     r.Look(image);
   };
-  std::string reference;
-  {
-    Renderer r;
-    show(r, dense.Image, false);
-    vtkNew<vtkImageData> out;
-    const bool rendered = r.Mapper->RenderToImage(r.Ren, r.Prop, 48, 48, out) == 1;
-    vtkDataArray* drawn = rendered ? out->GetPointData()->GetArray("Label") : nullptr;
-    std::set<double> seen;
-    for (vtkIdType p = 0; drawn && p < drawn->GetNumberOfValues(); ++p)
-    {
-      const double l = drawn->GetComponent(p, 0);
-      seen.insert(l);
-      if (l > 0)
-        drawn->SetComponent(p, 0, tableLabel(int(l) - 1));
-    }
-    EXPECT(rendered && seen.size() == 4, "dense labels: the 3 objects drawn (%zu labels seen)", seen.size());
-    reference = rendered ? ImageBytes(out) : std::string();
-  }
+  std::set<double> seen;
+  const std::string reference = DenseReference(show, dense.Image, [&](double l) { return tableLabel(int(l) - 1); }, seen);
+  EXPECT(!reference.empty() && seen.size() == 4, "dense labels: the 3 objects drawn (%zu labels seen)", seen.size());
   Renderer r;
   show(r, v.Image, true);
   for (int threads : { 1, 2 })
@@ -815,6 +875,7 @@ int TestAttributedVolumeMapperStability(int, char*[])
   OracleImage();
   ChangedArraysOnly();
   UnreadableLabelsReadOnce();
+  ArrayRemovedDuringTheFrame();
   ConversionAborts();
   CompactionAborts();
   CompactionMergeReports();
@@ -1144,10 +1205,32 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { v.Image->SetSpacing(1, 1, 1); }, "non-zero and finite" },
       { "infinite spacing along z", [&] { v.Image->SetSpacing(1, 1, std::numeric_limits<double>::infinity()); },
         [&] { v.Image->SetSpacing(1, 1, 1); }, "non-zero and finite" },
-      { "spacing 1e-25 along x", [&] { v.Image->SetSpacing(1e-25, 1, 1); },
-        [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
-      { "spacing 1e-12 along x", [&] { v.Image->SetSpacing(1e-12, 1, 1); },
-        [&] { v.Image->SetSpacing(1, 1, 1); }, "precision" },
+      // (A sample distance of its own: the automatic one refuses such voxels first, below.)
+      { "spacing 1e-25 along x",
+        [&] {
+          v.Image->SetSpacing(1e-25, 1, 1);
+          r.Mapper->AutoAdjustSampleDistancesOff();
+        },
+        [&] {
+          v.Image->SetSpacing(1, 1, 1);
+          r.Mapper->AutoAdjustSampleDistancesOn();
+        },
+        "precision" },
+      { "spacing 1e-12 along x",
+        [&] {
+          v.Image->SetSpacing(1e-12, 1, 1);
+          r.Mapper->AutoAdjustSampleDistancesOff();
+        },
+        [&] {
+          v.Image->SetSpacing(1, 1, 1);
+          r.Mapper->AutoAdjustSampleDistancesOn();
+        },
+        "precision" },
+      { "spacing 1e-12 along x, automatic sample distances", [&] { v.Image->SetSpacing(1e-12, 1, 1); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "too anisotropic" },
+      // (Automatic sample distances were coarsened past half a voxel: the sphere vanished.)
+      { "spacing 1e7 along x", [&] { v.Image->SetSpacing(1e7, 1, 1); },
+        [&] { v.Image->SetSpacing(1, 1, 1); }, "too anisotropic" },
       { "a sample distance needing 2^24 samples a ray",
         [&] {
           r.Mapper->AutoAdjustSampleDistancesOff();
@@ -1174,6 +1257,27 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { r.Ren->RemoveAllLights(); }, "light 0" },
       { "no input", [&] { r.Mapper->SetInputDataObject(nullptr); },
         [&] { r.Mapper->SetInputDataObject(v.Image); }, "" },
+      // (Found by an exploratory test: each rendered without an error, and wrongly.)
+      { "a perspective camera's near plane behind it",
+        [&] {
+          r.Ren->GetActiveCamera()->ParallelProjectionOff();
+          r.Ren->GetActiveCamera()->SetClippingRange(-1, 200); // every depth came out as the far plane's
+        },
+        [&] { r.Look(v.Image); }, "near clipping plane" },
+      { "a projective volume matrix",
+        [&] {
+          vtkNew<vtkMatrix4x4> projective;
+          projective->SetElement(3, 3, 2); // the points took its affine part, the bounds all of it
+          r.Prop->SetUserMatrix(projective);
+        },
+        [&] { r.Prop->SetUserMatrix(nullptr); }, "affine" },
+      { "cropping planes out of order",
+        [&] {
+          r.Mapper->CroppingOn();
+          r.Mapper->SetCroppingRegionPlanes(20, 4, 4, 20, 4, 20); // the centre region was empty
+          r.Mapper->SetCroppingRegionFlagsToSubVolume();
+        },
+        [&] { r.Mapper->CroppingOff(); }, "in order" },
     };
     for (const Bad& b : cases)
     {
