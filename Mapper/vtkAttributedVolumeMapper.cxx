@@ -1501,9 +1501,14 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       return "the image spacing must be non-zero and finite";
     }
   }
+  const double* origin = image->GetOrigin();
+  if (!std::isfinite(origin[0]) || !std::isfinite(origin[1]) || !std::isfinite(origin[2]))
+  {
+    return "the image origin must be finite"; // (it was reported as a singular transform)
+  }
   if (!(std::fabs(image->GetDirectionMatrix()->Determinant()) > 1e-12))
   {
-    return "the image's direction matrix is singular";
+    return "the image's direction matrix is singular or not finite";
   }
   bool dataChanged = false;
   std::string err;
@@ -1569,6 +1574,20 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   frame.WorldToIndex = glm::inverse(frame.IndexToWorld);
 
   vtkCamera* cam = ren->GetActiveCamera();
+  {
+    // (Before the lights: a headlight follows the camera, and a NaN position was reported as
+    // light 0's.)
+    double geometry[11];
+    cam->GetPosition(geometry);
+    cam->GetFocalPoint(geometry + 3);
+    cam->GetViewUp(geometry + 6);
+    geometry[9] = cam->GetViewAngle();
+    geometry[10] = cam->GetParallelScale();
+    if (!std::all_of(geometry, geometry + 11, [](double x) { return std::isfinite(x); }))
+    {
+      return "the camera's position, focal point, view-up, view angle or parallel scale is not finite";
+    }
+  }
   double range[2];
   cam->GetClippingRange(range);
   if (!cam->GetParallelProjection() && !(range[0] > 0))

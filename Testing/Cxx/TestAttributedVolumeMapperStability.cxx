@@ -1257,6 +1257,20 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { r.Ren->RemoveAllLights(); }, "light 0" },
       { "no input", [&] { r.Mapper->SetInputDataObject(nullptr); },
         [&] { r.Mapper->SetInputDataObject(v.Image); }, "" },
+      { "a NaN image origin", [&] { v.Image->SetOrigin(std::nan(""), 0, 0); },
+        [&] { v.Image->SetOrigin(0, 0, 0); }, "origin must be finite" },
+      { "a NaN camera position, with a headlight",
+        [&] {
+          vtkNew<vtkLight> head;
+          head->SetLightTypeToHeadlight();
+          r.Ren->AddLight(head);
+          r.Ren->GetActiveCamera()->SetPosition(std::nan(""), 0, 0);
+        },
+        [&] {
+          r.Ren->RemoveAllLights();
+          r.Look(v.Image);
+        },
+        "camera's position" },
       // (Found by an exploratory test: each rendered without an error, and wrongly.)
       { "a perspective camera's near plane behind it",
         [&] {
