@@ -2393,8 +2393,10 @@ int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double di
   {
     return 0;
   }
-  const int i = std::min(int(u * impl.DrawnSize[0]), impl.DrawnSize[0] - 1);
-  const int j = std::min(int(w * impl.DrawnSize[1]), impl.DrawnSize[1] - 1);
+  // The product first: whole-number coordinates give exact quotients ((x / width) * width fell a
+  // rounding short of x, into the pixel to the left or below).
+  const int i = std::min(int((displayX - v[0]) * impl.DrawnSize[0] / v[2]), impl.DrawnSize[0] - 1);
+  const int j = std::min(int((displayY - v[1]) * impl.DrawnSize[1] / v[3]), impl.DrawnSize[1] - 1);
   const std::size_t p = std::size_t(j) * impl.DrawnSize[0] + i;
   this->PickedLabel = impl.Label[p];
   this->PickedHit = impl.Depth[p] < 1.f;

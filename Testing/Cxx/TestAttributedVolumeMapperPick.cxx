@@ -124,6 +124,23 @@ int TestAttributedVolumeMapperPick(int, char*[])
     hits + misses, hits, misses, agree);
   Check(hits > 100 && misses > 50, "the sample sees structures and background");
   Check(agree == hits + misses, "every pick equals what was drawn");
+  // Whole-number display coordinates (an interactor's event position) pick the pixel whose
+  // lower-left corner they are, as its centre does: (x / width) * width fell a rounding short of
+  // x for about 7 % of the pixels, which then picked their left or lower neighbour.
+  int corners = 0, sameAsCentre = 0;
+  for (int j = 0; j < 160; ++j)
+  {
+    for (int i = 0; i < 200; ++i)
+    {
+      const int atCentre = mapper->Pick(ren, i + 0.5, j + 0.5);
+      const double x = mapper->GetPickedPosition()[0], y = mapper->GetPickedPosition()[1];
+      const int atCorner = mapper->Pick(ren, i, j);
+      ++corners;
+      sameAsCentre += atCorner == atCentre && mapper->GetPickedPosition()[0] == x && mapper->GetPickedPosition()[1] == y;
+    }
+  }
+  std::printf("whole-number coordinates: %d of %d pixels picked as at their centre\n", sameAsCentre, corners);
+  Check(sameAsCentre == corners, "whole-number coordinates pick their own pixel");
   Check(mapper->Pick(ren, -5, 10) == 0 && !mapper->GetPickedHit() && std::strlen(mapper->GetPickedName()) == 0,
     "outside the viewport: nothing");
 
