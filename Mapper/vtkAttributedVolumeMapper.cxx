@@ -645,7 +645,6 @@ struct vtkAttributedVolumeMapper::Internals
   bool SameGrayTypes = true; // all classification volumes of one scalar type (else all float)
   avol::Statistics Stats;
   std::string KernelName; // the last frame's kernel ("" until a frame is cast)
-  /// A frame begins: the last one's statistics go (a frame that fails reports none).
   /// The arrays and images a frame reads, held from its reading of them to its end (EndFrame).
   std::vector<vtkSmartPointer<vtkObject>> FrameHolds;
   /// Lets go of them when a frame function returns, however it returns.
@@ -654,6 +653,7 @@ struct vtkAttributedVolumeMapper::Internals
     Internals& Impl;
     ~EndFrame() { this->Impl.FrameHolds.clear(); }
   };
+  /// A frame begins: the last one's statistics go (a frame that fails reports none).
   void StartFrame(vtkAttributedVolumeMapper* m)
   {
     // A frame starts afresh, as VTK's pipeline resets the abort flag before an algorithm
