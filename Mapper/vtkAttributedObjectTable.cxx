@@ -485,7 +485,12 @@ void vtkAttributedObjectTable::GetMaterial(vtkIdType label, double material[4]) 
 
 void vtkAttributedObjectTable::DeepCopy(vtkAttributedObjectTable* other)
 {
-  if (other && other != this)
+  if (!other)
+  {
+    vtkErrorMacro("DeepCopy needs a table to copy; this one is unchanged.");
+    return;
+  }
+  if (other != this)
   {
     this->Impl->Entries = other->Impl->Entries;
     this->Impl->Reindex();

@@ -1206,8 +1206,13 @@ std::string FrameBuilder::Arrays(
                       : (source != image ? source->GetPointData()->GetScalars() : nullptr);
     if (!volumes[v])
     {
+      // (Volumes are numbered without gaps: one beyond it makes this one needed too.)
+      const std::string needed = v + 1 < numberOfVolumes
+        ? " (classification volume " + std::to_string(numberOfVolumes - 1) + " is set: volumes 1 to it are needed)"
+        : std::string();
       return "classification volume " + std::to_string(v) + ": " + where + " has no point array" +
-        (name ? std::string(" named \"") + name + "\"" : std::string(" (no array name set, no active scalars)"));
+        (name ? std::string(" named \"") + name + "\"" : std::string(" (no array name set, no active scalars)")) +
+        needed;
     }
     if (volumes[v]->GetNumberOfTuples() != n || volumes[v]->GetNumberOfComponents() != 1)
     {

@@ -127,6 +127,9 @@ void TestModifiedTimes()
   t->SetClassificationVolume(2, 4);
   t->SetClassificationVolume(2, -1);
   CHECK(errors->Count == 6 && t->GetMTime() == unchanged && t->GetClassificationVolume(2) == 0);
+  // DeepCopy of nothing: an error, the table unchanged (it was silent).
+  t->DeepCopy(nullptr);
+  CHECK(errors->Count == 7 && t->GetMTime() == unchanged && t->GetNumberOfObjects() == 2);
 }
 
 /// SetManualObject announces the object whole: the one ModifiedEvent it fires sees it manual

@@ -1257,6 +1257,8 @@ int TestAttributedVolumeMapperStability(int, char*[])
         [&] { r.Ren->RemoveAllLights(); }, "light 0" },
       { "no input", [&] { r.Mapper->SetInputDataObject(nullptr); },
         [&] { r.Mapper->SetInputDataObject(v.Image); }, "" },
+      { "classification volume 2 without volume 1", [&] { r.Mapper->SetClassificationArrayName(2, "Gray"); },
+        [&] { r.Mapper->SetClassificationArrayName(2, nullptr); }, "volumes 1 to it are needed" },
       { "a NaN image origin", [&] { v.Image->SetOrigin(std::nan(""), 0, 0); },
         [&] { v.Image->SetOrigin(0, 0, 0); }, "origin must be finite" },
       { "a NaN camera position, with a headlight",
