@@ -337,7 +337,7 @@ void vtkAttributedObjectTable::SetColorEllipsoid(
     // metric infinite: nothing classified, not even the centre's colour.)
     if (!(radii[a] > 0) || !std::isfinite(radii[a]) || !(1.0 / radii[a] < double(FLT_MAX)))
     {
-      vtkErrorMacro("Colour ellipsoid of object " << label << ": radii must be finite and at least 1e-38; not set.");
+      vtkErrorMacro("Colour ellipsoid of object " << label << ": radii must be finite and above 3e-39 (a float holds their inverse); not set.");
       return;
     }
     if (!std::isfinite(centre[a]))

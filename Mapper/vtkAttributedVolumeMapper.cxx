@@ -92,6 +92,12 @@ constexpr vtkIdType LabelGrain = vtkIdType(1) << 18;
 /// of a millisecond.
 constexpr std::size_t MergeGrain = std::size_t(1) << 15;
 
+/// Whether all n values are finite (the checks of a frame's parameters).
+bool AllFinite(const double* v, std::size_t n)
+{
+  return std::all_of(v, v + n, [](double x) { return std::isfinite(x); });
+}
+
 /// Whether value v counts for a range: not NaN, and finite if `finite` (as vtkDataArray's
 /// GetRange and GetFiniteRange).
 template <class T>
@@ -1223,10 +1229,9 @@ std::string FrameBuilder::Arrays(
   // array from its image (or the image from the pipeline) does not free memory the passes and
   // the rays read (a segmentation fault in the rebuild). The next frame sees the change.
   this->Impl.FrameHolds.clear();
-  this->Impl.FrameHolds.emplace_back(image);
   this->Impl.FrameHolds.emplace_back(li);
   this->Impl.FrameHolds.emplace_back(labels);
-  for (int v = 0; v < numberOfVolumes; ++v)
+  for (int v = 0; v < numberOfVolumes; ++v) // (holders[0] is the image)
   {
     this->Impl.FrameHolds.emplace_back(holders[v]);
     this->Impl.FrameHolds.emplace_back(volumes[v]);
@@ -1423,14 +1428,11 @@ std::string FrameBuilder::Lights(vtkRenderer* ren, avol::Frame& frame)
     const double values[] = { k, d.Position.x, d.Position.y, d.Position.z, f[0], f[1], f[2], d.Color.r, d.Color.g,
       d.Color.b, d.SpecularColor.r, d.SpecularColor.g, d.SpecularColor.b, d.ConeAngle, d.Exponent,
       d.Attenuation[0], d.Attenuation[1], d.Attenuation[2] };
-    for (double v : values)
+    if (!AllFinite(values, std::size(values)))
     {
-      if (!std::isfinite(v))
-      {
-        return "light " + std::to_string(index) +
-          " of the renderer has a parameter that is not finite (intensity, colour, position, focal point, cone angle, "
-          "exponent or attenuation)";
-      }
+      return "light " + std::to_string(index) +
+        " of the renderer has a parameter that is not finite (intensity, colour, position, focal point, cone angle, "
+        "exponent or attenuation)";
     }
     if (d.Color.r < 0 || d.Color.g < 0 || d.Color.b < 0 || d.SpecularColor.r < 0 || d.SpecularColor.g < 0 ||
       d.SpecularColor.b < 0 || d.Exponent < 0 || d.Attenuation[0] < 0 || d.Attenuation[1] < 0 ||
@@ -1506,8 +1508,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       return "the image spacing must be non-zero and finite";
     }
   }
-  const double* origin = image->GetOrigin();
-  if (!std::isfinite(origin[0]) || !std::isfinite(origin[1]) || !std::isfinite(origin[2]))
+  if (!AllFinite(image->GetOrigin(), 3))
   {
     return "the image origin must be finite"; // (it was reported as a singular transform)
   }
@@ -1588,7 +1589,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     cam->GetViewUp(geometry + 6);
     geometry[9] = cam->GetViewAngle();
     geometry[10] = cam->GetParallelScale();
-    if (!std::all_of(geometry, geometry + 11, [](double x) { return std::isfinite(x); }))
+    if (!AllFinite(geometry, std::size(geometry)))
     {
       return "the camera's position, focal point, view-up, view angle or parallel scale is not finite";
     }
@@ -1695,7 +1696,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
       plane->GetOrigin(o);
       avol::ClipPlane cp;
       cp.Normal = avol::dvec3(n[0], n[1], n[2]);
-      if (!std::isfinite(glm::length(cp.Normal)) || !std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2]))
+      if (!std::isfinite(glm::length(cp.Normal)) || !AllFinite(o, 3))
       {
         return "a clipping plane's normal or origin is not finite";
       }
@@ -1730,7 +1731,7 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
   }
   frame.Cropping = m->GetCropping() != 0;
   m->GetCroppingRegionPlanes(frame.CroppingPlanes);
-  if (frame.Cropping && !std::all_of(frame.CroppingPlanes, frame.CroppingPlanes + 6, [](double x) { return std::isfinite(x); }))
+  if (frame.Cropping && !AllFinite(frame.CroppingPlanes, 6))
   {
     return "a cropping region plane is not finite";
   }
@@ -1783,13 +1784,13 @@ std::string FrameBuilder::Build(vtkRenderer* ren, vtkVolume* vol, int width, int
     // volume's longest diagonal (Prepare refuses more than MaxSamplesPerRay); but never coarser
     // than half the smallest voxel edge where samples classify (the voxel DDA takes none): an
     // object a voxel thin vanished there, silently.
-    const double fewest = avol::LongestDiagonal(frame) / double(avol::MaxSamplesPerRay / 2);
+    const double diagonal = avol::LongestDiagonal(frame), fewest = diagonal / double(avol::MaxSamplesPerRay / 2);
     if (fewest > voxel / 2.0 && s.Mode != avol::RenderMode::VoxelDDA)
     {
       std::ostringstream why;
       why << "the voxels are too anisotropic for automatic sample distances: half the smallest voxel edge ("
           << voxel / 2.0 << ") would take more than 2^23 samples along the volume's longest diagonal ("
-          << avol::LongestDiagonal(frame) << "); set a sample distance (AutoAdjustSampleDistancesOff)";
+          << diagonal << "); set a sample distance (AutoAdjustSampleDistancesOff)";
       return why.str();
     }
     s.SampleDistance = std::max(s.SampleDistance, fewest);
@@ -2393,15 +2394,15 @@ int vtkAttributedVolumeMapper::Pick(vtkRenderer* ren, double displayX, double di
     return -1; // (without an input the volume is not rendered, nor its frame current)
   }
   const int* v = impl.DrawnViewport;
-  const double u = (displayX - v[0]) / v[2], w = (displayY - v[1]) / v[3];
-  if (!(u >= 0 && u < 1 && w >= 0 && w < 1))
+  // The pixel of the drawn image, the product first: whole-number coordinates give exact
+  // quotients ((x / width) * width fell a rounding short of x, into the pixel to the left or
+  // below).
+  const double x = (displayX - v[0]) * impl.DrawnSize[0] / v[2], y = (displayY - v[1]) * impl.DrawnSize[1] / v[3];
+  if (!(x >= 0 && x < impl.DrawnSize[0] && y >= 0 && y < impl.DrawnSize[1]))
   {
     return 0;
   }
-  // The product first: whole-number coordinates give exact quotients ((x / width) * width fell a
-  // rounding short of x, into the pixel to the left or below).
-  const int i = std::min(int((displayX - v[0]) * impl.DrawnSize[0] / v[2]), impl.DrawnSize[0] - 1);
-  const int j = std::min(int((displayY - v[1]) * impl.DrawnSize[1] / v[3]), impl.DrawnSize[1] - 1);
+  const int i = int(x), j = int(y);
   const std::size_t p = std::size_t(j) * impl.DrawnSize[0] + i;
   this->PickedLabel = impl.Label[p];
   this->PickedHit = impl.Depth[p] < 1.f;

@@ -108,7 +108,6 @@ void TestModifiedTimes()
   CHECK(errors->Count == 2 && t->GetMTime() > before && t->GetColorClassified(2) &&
     std::fabs(t->GetEntry(t->FindObject(2))->ColorMetric[0] - 1e30) < 1e18);
   t->SetColorEllipsoid(2, centre, radii);
-  errors->Count = 1;
   const vtkMTimeType kept = t->GetMTime();
   // Colours are in [0, 1]: a colour table's 0-255 values are refused (they made the object
   // white), by SetColor and by SetObject, and leave the table as it was.
@@ -118,18 +117,18 @@ void TestModifiedTimes()
   t->SetColor(2, 0.5, -0.1, 0);
   CHECK(t->SetObject(3, "bytes", 0, 1, 200, 100, 50) == -1 && !t->HasLabel(3));
   t->GetColor(2, rgb1);
-  CHECK(errors->Count == 4 && t->GetMTime() == kept && std::equal(rgb0, rgb0 + 3, rgb1));
+  CHECK(errors->Count == 5 && t->GetMTime() == kept && std::equal(rgb0, rgb0 + 3, rgb1));
   t->SetColor(2, 1, 0, 1); // the bounds themselves are colours
-  CHECK(errors->Count == 4);
+  CHECK(errors->Count == 5);
   // Classification volumes the mapper does not have (0..3) are refused when set, not at the
   // first frame.
   const vtkMTimeType unchanged = t->GetMTime();
   t->SetClassificationVolume(2, 4);
   t->SetClassificationVolume(2, -1);
-  CHECK(errors->Count == 6 && t->GetMTime() == unchanged && t->GetClassificationVolume(2) == 0);
+  CHECK(errors->Count == 7 && t->GetMTime() == unchanged && t->GetClassificationVolume(2) == 0);
   // DeepCopy of nothing: an error, the table unchanged (it was silent).
   t->DeepCopy(nullptr);
-  CHECK(errors->Count == 7 && t->GetMTime() == unchanged && t->GetNumberOfObjects() == 2);
+  CHECK(errors->Count == 8 && t->GetMTime() == unchanged && t->GetNumberOfObjects() == 2);
 }
 
 /// SetManualObject announces the object whole: the one ModifiedEvent it fires sees it manual

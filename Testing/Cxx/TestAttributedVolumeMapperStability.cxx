@@ -574,7 +574,7 @@ void ArrayRemovedDuringTheFrame()
     vtkNew<vtkImageData> whole;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, whole) == 1, "the sphere renders");
     v.Image->Modified();
-    const bool removed = v.Image->GetPointData()->GetArray(name) != nullptr;
+    const bool present = v.Image->GetPointData()->GetArray(name) != nullptr;
     struct Remover
     {
       vtkImageData* Image;
@@ -595,7 +595,7 @@ void ArrayRemovedDuringTheFrame()
     vtkNew<vtkImageData> out;
     const int got = r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, out);
     r.Mapper->RemoveObserver(tag);
-    EXPECT(remover.Done && removed && got == 1 && ImageBytes(out) == ImageBytes(whole) && r.Errors->Errors == 0,
+    EXPECT(remover.Done && present && got == 1 && ImageBytes(out) == ImageBytes(whole) && r.Errors->Errors == 0,
       "the %s removed during the rebuild: the frame renders what it read", name);
     vtkNew<vtkImageData> next;
     EXPECT(r.Mapper->RenderToImage(r.Ren, r.Prop, 32, 32, next) == 0 && r.Errors->Errors == 1,
